@@ -18,14 +18,14 @@ from numbers import Real
 from typing import Any
 
 __all__ = [
-    "RattleError",
     "ParameterError",
+    "RattleError",
     "SolverError",
-    "check_real",
-    "check_positive",
-    "check_nonnegative",
-    "check_range",
     "check_choice",
+    "check_nonnegative",
+    "check_positive",
+    "check_range",
+    "check_real",
 ]
 
 

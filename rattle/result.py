@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ContactEvent", "Solution", "CONTACT_SIDES"]
+__all__ = ["CONTACT_SIDES", "ContactEvent", "Solution"]
 
 #: Contact regions of a backlash pair (see rattle.conventions): +1 drive side (q > b),
 #: 0 separated (|q| <= b),

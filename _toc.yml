@@ -1,0 +1,13 @@
+format: jb-book
+root: book/intro
+parts:
+  - caption: Reading and running the book
+    chapters:
+      - file: book/conventions
+  - caption: "Chapter 2: modelling the powertrain"
+    chapters:
+      - file: notebooks/ch2_excitation_and_clutch
+  - caption: Reproduction
+    chapters:
+      - file: book/ledger
+      - file: book/references

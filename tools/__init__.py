@@ -1,0 +1,1 @@
+"""Build, regression and browser tooling for the book (not part of the rattle package)."""
