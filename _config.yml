@@ -25,9 +25,8 @@ sphinx:
     html_show_copyright: false
     html_static_path: ["book/_static"]
     mathjax_path: "vendor/mathjax/tex-mml-chtml.js"
-    nb_ipywidgets_js:
+    nb_ipywidgets_js:  # order matters: require.js, the setup shim, then the widget manager
       "vendor/require.js": {}
-      "vendor/embed-amd.js":
+      "vendor/html-manager/embed-setup.js": {}
+      "vendor/html-manager/embed-amd.js":
         "data-jupyter-widgets-cdn": "https://cdn.jsdelivr.net/npm/"
-        "crossorigin": "anonymous"
-    suppress_warnings: []

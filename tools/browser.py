@@ -27,6 +27,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
@@ -95,7 +96,9 @@ def ensure_chromium() -> str:
     if apt is None:
         raise BrowserUnavailable("chromium is not installed and apt-get is not available to install it")
     if os.geteuid() != 0:
-        raise BrowserUnavailable("chromium is not installed; run as root: apt-get update && apt-get install -y chromium")
+        raise BrowserUnavailable(
+            "chromium is not installed; run as root: apt-get update && apt-get install -y chromium"
+        )
     env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
     for cmd in ([apt, "update", "-q"], [apt, "install", "-y", "-q", "chromium"]):
         try:
@@ -146,9 +149,7 @@ class PageRun:
     @property
     def console(self) -> list[str]:
         """Console messages of the page (needs ``log_console=True``), as "msg (source:line)"."""
-        return [
-            f"{m['msg']} ({m['src']}:{m['line']})" for m in _CONSOLE_RE.finditer(self.stderr)
-        ]
+        return [f"{m['msg']} ({m['src']}:{m['line']})" for m in _CONSOLE_RE.finditer(self.stderr)]
 
     @property
     def loaded_files(self) -> list[Path]:
@@ -189,8 +190,6 @@ def run_chromium(
     messages / every file:// load to stderr (see PageRun.console / .loaded_files).
     Raises BrowserError on timeout.
     """
-    import time
-
     exe = ensure_chromium()
     prefix = netless_prefix() if offline else ()
     url = _url(page)
