@@ -1,0 +1,302 @@
+"""Exact piecewise solver: textbook closed forms, impact physics, symmetry, sensitivity, bad input.
+
+Reference values are written out here from textbook formulas (the linear damped
+oscillator under harmonic forcing, e.g. Meirovitch, *Elements of Vibration
+Analysis*, ch. 3; shared/spec/fet.md §3.1), never taken from the code under test.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import simpson
+
+from rattle.errors import ParameterError, SolverError
+from rattle.pair import HarmonicDrive, PiecewiseLinearDrive, RattlePair, thesis_drive, thesis_pair
+from rattle.solvers.exact import perturbation_growth, solve_pair_exact
+
+T_DRIVE = 2 * math.pi / 38.8  # one period of the speed-1 excitation [s]
+
+
+def linear_response(m, c, k, f0, f, w, x0, v0, t):
+    """Textbook solution of m x'' + c x' + k x = f0 + f cos(w t), x(0)=x0, x'(0)=v0."""
+    wn = math.sqrt(k / m)
+    zeta = c / (2 * math.sqrt(k * m))
+    wd = wn * math.sqrt(1 - zeta**2)
+    den = (k - m * w**2) ** 2 + (c * w) ** 2
+    xc, xs = f * (k - m * w**2) / den, f * c * w / den
+    xp = f0 / k + xc * np.cos(w * t) + xs * np.sin(w * t)
+    vp = -xc * w * np.sin(w * t) + xs * w * np.cos(w * t)
+    a = x0 - (f0 / k + xc)
+    bb = (v0 - xs * w + zeta * wn * a) / wd
+    env = np.exp(-zeta * wn * t)
+    x = xp + env * (a * np.cos(wd * t) + bb * np.sin(wd * t))
+    v = vp + env * (
+        -zeta * wn * (a * np.cos(wd * t) + bb * np.sin(wd * t)) + wd * (-a * np.sin(wd * t) + bb * np.cos(wd * t))
+    )
+    return x, v
+
+
+def pair_b(b: float, drag: float = 0.0) -> RattlePair:
+    return thesis_pair(drag_torque=drag, half_backlash=b)
+
+
+# ------------------------------------------------------------------ linear cases
+def test_zero_backlash_is_the_textbook_linear_oscillator() -> None:
+    p = pair_b(0.0, drag=0.02)
+    m, c, k = p.effective_mass, p.damping, p.stiffness
+    w = 0.6 * p.natural_frequency
+    amp = 1.35e5  # rad/s² -> response ~1e-5 m
+    drive = HarmonicDrive([amp], [w], [math.pi / 2])  # cos(w t)
+    t = np.linspace(0, 0.012, 3001)
+    y0 = (2e-6, -0.01)
+    sol = solve_pair_exact(p, drive, (0.0, 0.012), y0, t_eval=t)
+    x, v = linear_response(m, c, k, 0.02 / p.base_radius_driven, m * p.base_radius_driving * amp, w, *y0, t)
+    scale = np.max(np.abs(x))
+    np.testing.assert_allclose(sol.y[:, 0], x, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(sol.y[:, 1], v, rtol=0, atol=1e-11 * np.max(np.abs(v)))
+    # with b = 0 every zero crossing is a drive <-> coast switch: two events at one instant
+    assert sol.n_switches > 20 and sol.n_switches % 2 == 0
+    np.testing.assert_allclose(sol.extras["force"], k * sol.y[:, 0] + c * sol.y[:, 1], rtol=1e-9, atol=1e-9)
+
+
+def test_persistent_contact_matches_textbook() -> None:
+    """Large drag holds the pair on the drive flank: q - b is the linear oscillator."""
+    tau_d = 50.0  # N·m -> static deflection 4.8e-6 m
+    p = pair_b(1.25e-4, drag=tau_d)
+    m, c, k, b = p.effective_mass, p.damping, p.stiffness, p.half_backlash
+    amp, w = 2.0e4, 38.8  # quasi-static ripple of ~1e-6 m
+    drive = HarmonicDrive([amp], [w], [math.pi / 2])
+    delta = tau_d / (p.base_radius_driven * k)
+    y0 = (b + delta + 1e-7, 0.0)
+    t = np.linspace(0, 0.2, 2001)
+    sol = solve_pair_exact(p, drive, (0.0, 0.2), y0, t_eval=t)
+    x, v = linear_response(m, c, k, tau_d / p.base_radius_driven, m * p.base_radius_driving * amp, w, y0[0] - b, 0.0, t)
+    assert sol.n_switches == 0
+    assert np.all(sol.extras["region"] == 1)
+    np.testing.assert_allclose(sol.y[:, 0] - b, x, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+    np.testing.assert_allclose(sol.y[:, 1], v, rtol=0, atol=1e-10 * np.max(np.abs(v)))
+
+
+def test_free_flight_is_the_double_integral_of_the_drive() -> None:
+    p = pair_b(1.0)  # gap never closed
+    a, w, off = 300.0, 38.8, 20.0
+    drive = HarmonicDrive([a], [w], offset=off)
+    t = np.linspace(0, 0.3, 301)
+    q0, v0 = 1e-3, -2e-3
+    sol = solve_pair_exact(p, drive, (0.0, 0.3), (q0, v0), t_eval=t)
+    r1 = p.base_radius_driving
+    q = q0 + v0 * t + r1 * (off * t**2 / 2 + a * (t / w - np.sin(w * t) / w**2))
+    v = v0 + r1 * (off * t + a * (1 - np.cos(w * t)) / w)
+    assert sol.n_switches == 0
+    np.testing.assert_allclose(sol.y[:, 0], q, rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(sol.y[:, 1], v, rtol=1e-12, atol=1e-16)
+
+
+def test_backlash_to_zero_recovers_the_linear_oscillator() -> None:
+    w, amp = 0.6 * 2.0859e4, 1.35e5
+    drive = HarmonicDrive([amp], [w], [math.pi / 2])
+    t = np.linspace(0, 0.006, 1501)
+    ref = pair_b(0.0)
+    x, _ = linear_response(
+        ref.effective_mass,
+        ref.damping,
+        ref.stiffness,
+        0.0,
+        ref.effective_mass * ref.base_radius_driving * amp,
+        w,
+        0,
+        0,
+        t,
+    )
+    errs = []
+    for b in (1e-9, 1e-10, 1e-11):
+        sol = solve_pair_exact(pair_b(b), drive, (0.0, 0.006), (0.0, 0.0), t_eval=t)
+        errs.append(np.max(np.abs(sol.y[:, 0] - x)))
+    # the error is first order in b: a factor ~10 per decade, and small against the response
+    assert errs[0] / errs[1] > 5 and errs[1] / errs[2] > 5
+    assert errs[2] < 1e-5 * np.max(np.abs(x))
+
+
+def test_single_impact_restitution_is_exp_of_minus_zeta_pi() -> None:
+    """Unforced impact: contact lasts π/ω_d and returns the velocity times e^{-ζπ/√(1-ζ²)}."""
+    p = thesis_pair()
+    zeta, wn = p.zeta, p.natural_frequency
+    wd = wn * math.sqrt(1 - zeta**2)
+    drive = HarmonicDrive([0.0], [1.0])
+    v0 = 0.01
+    sol = solve_pair_exact(p, drive, (0.0, 0.05), (0.0, v0))
+    e_in, e_out = sol.events[0], sol.events[1]
+    assert (e_in.side, e_in.entered, e_out.side, e_out.entered) == (1, True, 1, False)
+    assert e_in.t == pytest.approx(p.half_backlash / v0, rel=1e-14)
+    assert e_out.t - e_in.t == pytest.approx(math.pi / wd, rel=1e-12)
+    assert -e_out.velocity / v0 == pytest.approx(math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2)), rel=1e-12)
+    assert sol.n_switches == 4  # then it flies across the 2b gap (~29 ms) and hits the coast flank once
+    assert sol.events[2].t == pytest.approx(e_out.t + 2 * p.half_backlash / -e_out.velocity, rel=1e-12)
+
+
+# --------------------------------------------------------------- thesis-like case
+@pytest.fixture(scope="module")
+def thesis_run():
+    t = np.linspace(0.0, T_DRIVE, 4001)
+    return solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE), (0.0, 0.0), t_eval=t)
+
+
+def test_thesis_case_is_double_sided_rattle(thesis_run) -> None:
+    sol = thesis_run
+    sides = {e.side for e in sol.events}
+    assert sides == {1, -1}  # drive and coast impacts (parameters.md §8 item 5)
+    assert 20 < sol.n_switches < 200
+    assert sol.events[0].side == 1 and sol.events[0].entered  # first, the driving gear catches up
+    # |q| bounded by about the backlash plus a small contact deflection (thesis Figs 5.1-5.3)
+    assert np.max(np.abs(sol.y[:, 0])) < 1.1 * 1.25e-4
+
+
+def test_events_alternate_and_regions_are_consistent(thesis_run) -> None:
+    sol, b = thesis_run, 1.25e-4
+    times = np.array([e.t for e in sol.events])
+    assert np.all(np.diff(times) > 0)
+    for e_in, e_out in zip(sol.events[::2], sol.events[1::2], strict=False):
+        assert e_in.entered and not e_out.entered and e_in.side == e_out.side
+        assert e_in.side * e_in.velocity > 0 > e_out.side * e_out.velocity
+    q, reg = sol.y[:, 0], sol.extras["region"]
+    assert np.all(np.abs(q[reg == 0]) <= b * (1 + 1e-12))
+    assert np.all(reg[reg != 0] * q[reg != 0] >= b * (1 - 1e-12))
+    p = thesis_pair()
+    f = np.where(reg == 0, 0.0, p.stiffness * (q - reg * b) + p.damping * sol.y[:, 1])
+    np.testing.assert_allclose(sol.extras["force"], f, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(sol.extras["driving_acceleration"], thesis_drive()(sol.t), rtol=1e-14)
+
+
+def test_default_output_is_the_switch_grid() -> None:
+    sol = solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 0.05))
+    ev_t = [e.t for e in sol.events]
+    np.testing.assert_array_equal(sol.t, [0.0, *ev_t, 0.05])
+    np.testing.assert_allclose(np.abs(sol.y[1:-1, 0]), 1.25e-4, rtol=1e-15)
+
+
+def test_energy_balance_across_one_contact(thesis_run) -> None:
+    """½m v_in² − ½m v_out² = ∫c q'² dt − ∫m u q' dt over one contact (tolerance 1e-9·KE_in)."""
+    p = thesis_pair()
+    m, c = p.effective_mass, p.damping
+    ev = thesis_run.events
+    for k in (0, 10):  # an early and a later impact
+        e_in, e_out = ev[k], ev[k + 1]
+        assert e_in.entered and not e_out.entered
+        t = np.linspace(e_in.t, e_out.t, 4001)
+        sol = solve_pair_exact(p, thesis_drive(), (0.0, T_DRIVE), (0.0, 0.0), t_eval=t)
+        v, u = sol.y[:, 1], sol.extras["drive"]
+        ke_in, ke_out = 0.5 * m * e_in.velocity**2, 0.5 * m * e_out.velocity**2
+        dissipated = simpson(c * v**2, x=t)
+        work = simpson(m * u * v, x=t)
+        assert dissipated > 0 and ke_out < ke_in
+        assert ke_in - ke_out == pytest.approx(dissipated - work, abs=1e-9 * ke_in)
+        # the forcing term matters at this accuracy (it is not negligible)
+        assert abs(work) > 1e-6 * ke_in
+
+
+def test_mirror_symmetry_exact() -> None:
+    p = thesis_pair(drag_torque=0.02)
+    drive = thesis_drive()
+    t = np.linspace(0.0, T_DRIVE, 2001)
+    y0 = (3e-5, 0.004)
+    a = solve_pair_exact(p, drive, (0.0, T_DRIVE), y0, t_eval=t)
+    m = solve_pair_exact(p.mirrored(), drive.scaled(-1.0), (0.0, T_DRIVE), (-y0[0], -y0[1]), t_eval=t)
+    np.testing.assert_allclose(m.y, -a.y, rtol=0, atol=1e-12 * 1.25e-4)
+    assert len(a.events) == len(m.events)
+    for ea, em in zip(a.events, m.events, strict=True):
+        assert em.side == -ea.side and em.entered == ea.entered
+        assert em.t == pytest.approx(ea.t, abs=1e-15)
+        assert em.velocity == pytest.approx(-ea.velocity, abs=1e-15)
+
+
+def test_constant_piecewise_drive_equals_offset_harmonic_drive() -> None:
+    p = thesis_pair()
+    pl = PiecewiseLinearDrive([0.0, 0.01, 0.02, 0.05], [400.0, 400.0, 400.0, 400.0])
+    hd = HarmonicDrive([0.0], [1.0], offset=400.0)
+    t = np.linspace(0, 0.05, 501)
+    a = solve_pair_exact(p, pl, (0.0, 0.05), t_eval=t)
+    b = solve_pair_exact(p, hd, (0.0, 0.05), t_eval=t)
+    assert a.n_switches == b.n_switches > 0
+    np.testing.assert_allclose(a.y[:, 0], b.y[:, 0], rtol=0, atol=1e-12 * 1.25e-4)
+
+
+def test_piecewise_linear_ramp_in_free_flight_is_a_cubic() -> None:
+    p = pair_b(1.0)
+    drive = PiecewiseLinearDrive([0.0, 0.1, 0.2], [0.0, 1000.0, 0.0])
+    t = np.linspace(0, 0.2, 201)
+    sol = solve_pair_exact(p, drive, (0.0, 0.2), t_eval=t)
+    r1, s = p.base_radius_driving, 1e4  # slope [rad/s³]
+    up = r1 * s * t**3 / 6
+    down = r1 * (s * t**3 / 6 - 2 * s * np.clip(t - 0.1, 0, None) ** 3 / 6)
+    np.testing.assert_allclose(sol.y[:, 0], np.where(t <= 0.1, up, down), rtol=1e-12, atol=1e-16)
+
+
+# ------------------------------------------------------------------ sensitivity
+def test_perturbation_growth_of_the_thesis_case() -> None:
+    g = perturbation_growth(thesis_pair(), thesis_drive(), (0.0, 2 * T_DRIVE), delta=1e-12, n_samples=2001)
+    at = lambda n: g.growth[np.searchsorted(g.t, n * T_DRIVE) - 1]  # noqa: E731
+    assert np.all(np.diff(g.growth) >= 0)  # running maximum
+    assert 1.0 <= at(0.5) < 10.0
+    assert 3.0 < at(1.0) < 1e3  # measured ≈ 7 after one drive period
+    assert at(2.0) > 5 * at(1.0)  # and ≈ 150 after two: sensitive dependence
+    assert g.horizon(at(1.0) * 1.0001) >= T_DRIVE * 0.99
+
+
+def test_large_drive_amplitude_is_contracting() -> None:
+    """At 4000 rad/s² the rattle settles on a stable cycle: perturbations do not grow."""
+    g = perturbation_growth(thesis_pair(), thesis_drive(4000.0), (0.0, 3 * T_DRIVE), n_samples=1501)
+    assert g.growth[-1] < 10.0
+    assert g.switches[0] == g.switches[1] == g.switches[2]
+
+
+# -------------------------------------------------------------------- bad input
+def test_exact_rejects_what_it_cannot_solve() -> None:
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(thesis_pair(), lambda t: 0.0 * t, (0.0, 0.01))  # type: ignore[arg-type]
+    assert err.value.name == "drive"
+    tv = RattlePair(
+        1e-3, 0.02, 0.04, stiffness=lambda t: 2e8, reference_stiffness=2e8, half_backlash=1e-4, damping_ratio=0.05
+    )
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(tv, thesis_drive(), (0.0, 0.01))
+    assert err.value.name == "pair.stiffness"
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(thesis_pair(damping_ratio=1.2), thesis_drive(), (0.0, 0.01))
+    assert err.value.name == "pair.damping_ratio"
+    undamped = thesis_pair(damping_ratio=0.0)
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(undamped, HarmonicDrive([1.0], [undamped.natural_frequency]), (0.0, 0.01))
+    assert err.value.name == "drive.frequencies"
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 0.01), max_switches=0)
+    assert err.value.name == "max_switches"
+    with pytest.raises(ParameterError) as err:
+        perturbation_growth(thesis_pair(), thesis_drive(), (0.0, 0.01), delta=-1.0)
+    assert err.value.name == "delta"
+
+
+def test_too_many_switches_is_a_solver_error() -> None:
+    with pytest.raises(SolverError) as err:
+        solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE), max_switches=5)
+    assert "t" in err.value.diagnostics
+
+
+# ------------------------------------------------------------- benchmark smoke
+def test_benchmark_smoke(tmp_path: Path) -> None:
+    """The benchmark's function runs at a tiny size (the full run is benchmarks/bench_pair.py)."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_pair.py"
+    spec = importlib.util.spec_from_file_location("bench_pair", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["bench_pair"] = mod
+    spec.loader.exec_module(mod)
+    res = mod.run_benchmark(n_periods=0.25, repeats=1, include_radau=False, rtols=(1e-6,))
+    names = {r["name"] for r in res["runs"]}
+    assert "exact" in names and any(n.startswith("LSODA") for n in names)
+    exact = next(r for r in res["runs"] if r["name"] == "exact")
+    assert exact["error_over_b"] == 0.0 and exact["time_s"] > 0
