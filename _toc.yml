@@ -7,6 +7,7 @@ parts:
   - caption: "Chapter 2: modelling the powertrain"
     chapters:
       - file: notebooks/ch2_excitation_and_clutch
+      - file: notebooks/ch2_powertrain_model
   - caption: Reproduction
     chapters:
       - file: book/ledger
