@@ -7,6 +7,9 @@ end.  Files written to ``output_dir``:
 * ``numbers.json`` -- nested dict of key numbers (compared with baselines by
   ``tests/test_regression.py`` with per-quantity tolerances);
 * ``<figure>.png`` -- each figure (compared by image RMS);
+* ``<table>.json`` -- named tables (e.g. ``table2_1.json``), regression-compared like the numbers
+  under the key prefix ``<table>.``;
+* ``timings.json`` -- wall-clock times (machine-dependent, reported but never regression-compared);
 * ``ledger.json`` -- the ledger rows (rendered on the ledger page).
 """
 
@@ -65,11 +68,25 @@ class Report:
         self.numbers: dict[str, Any] = {}
         self.rows: list[LedgerRow] = []
         self.figures: list[str] = []
+        self.tables: dict[str, Any] = {}
+        self.timings: dict[str, float] = {}
 
     def add(self, key: str, value: Any) -> Any:
         """Record a key number (or nested dict / list of numbers); returns ``value``."""
         self.numbers[key] = _plain(value)
         return value
+
+    def table(self, name: str, data: Any) -> Any:
+        """Record a named table written to ``<name>.json`` (regression-compared); returns ``data``."""
+        if name in ("numbers", "ledger", "timings", "timing"):
+            raise ValueError(f"table name {name!r} is reserved")
+        self.tables[name] = _plain(data)
+        return data
+
+    def timing(self, key: str, seconds: float) -> float:
+        """Record a wall-clock time [s] (written to ``timings.json``, not regression-compared)."""
+        self.timings[key] = _plain(float(seconds))
+        return seconds
 
     def figure(self, fig, name: str, dpi: int = 80) -> Path:
         """Save a matplotlib figure as ``<name>.png`` (fixed dpi so image baselines are comparable)."""
@@ -89,4 +106,7 @@ class Report:
         """Write ``numbers.json`` and ``ledger.json``; return the output directory."""
         (self.output_dir / "numbers.json").write_text(json.dumps(self.numbers, indent=1, sort_keys=True))
         (self.output_dir / "ledger.json").write_text(rows_to_json(self.rows))
+        for name, data in self.tables.items():
+            (self.output_dir / f"{name}.json").write_text(json.dumps(data, indent=1, sort_keys=True))
+        (self.output_dir / "timings.json").write_text(json.dumps(self.timings, indent=1, sort_keys=True))
         return self.output_dir

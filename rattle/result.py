@@ -35,12 +35,15 @@ class ContactEvent:
         True when contact on ``side`` begins (an impact), False when it ends.
     velocity : float
         Relative velocity dq/dt at the switch [m/s].
+    pair : int or None
+        Gear pair the switch belongs to, in multi-pair models (None for a single rattle pair).
     """
 
     t: float
     side: int
     entered: bool
     velocity: float
+    pair: int | None = None
 
 
 @dataclass(frozen=True)

@@ -72,16 +72,34 @@ def _close(a, b, rtol: float, atol: float) -> bool:
     return abs(float(a) - float(b)) <= atol + rtol * abs(float(b))
 
 
+#: JSON files of a results directory that are not regression quantities.
+NOT_COMPARED = ("ledger.json", "timings.json", "timing.json")
+
+
+def regression_files(directory: Path) -> list[Path]:
+    """``numbers.json`` and the named tables (``<table>.json``) of a results or baseline directory."""
+    return sorted(p for p in Path(directory).glob("*.json") if p.name not in NOT_COMPARED)
+
+
+def load_quantities(directory: Path) -> dict[str, object]:
+    """All regression quantities of a directory, flattened; a table's keys are prefixed ``<table>.``."""
+    out: dict[str, object] = {}
+    for path in regression_files(directory):
+        prefix = "" if path.name == "numbers.json" else f"{path.stem}."
+        out.update(flatten(json.loads(path.read_text()), prefix))
+    return out
+
+
 def compare_numbers(notebook: str, results: Path, tolerances: dict) -> list[str]:
-    """Differences between ``numbers.json`` of a notebook and its baseline (empty list: all within tolerance)."""
+    """Differences between a notebook's quantities and its baseline (empty list: all within tolerance)."""
     got_path = results / notebook / "numbers.json"
     ref_path = BASELINES / notebook / "numbers.json"
     if not got_path.exists():
         return [f"{notebook}: no numbers.json in {results / notebook} (did the notebook call report.write()?)"]
     if not ref_path.exists():
         return [f"{notebook}: no baseline {ref_path}; run `make baselines`"]
-    got = flatten(json.loads(got_path.read_text()))
-    ref = flatten(json.loads(ref_path.read_text()))
+    got = load_quantities(results / notebook)
+    ref = load_quantities(BASELINES / notebook)
     table = tolerances.get(notebook, {}).get("numbers", {})
     problems = []
     for key in sorted(set(got) | set(ref)):
@@ -134,17 +152,16 @@ def update(results: Path, notebooks: list[str]) -> None:
         src, dst = results / nb, BASELINES / nb
         if not (src / "numbers.json").exists():
             raise SystemExit(f"no results for {nb} in {src}: build first (make book-ci)")
-        old = flatten(json.loads((dst / "numbers.json").read_text())) if (dst / "numbers.json").exists() else {}
-        new = flatten(json.loads((src / "numbers.json").read_text()))
+        old = load_quantities(dst) if dst.exists() else {}
+        new = load_quantities(src)
         dst.mkdir(parents=True, exist_ok=True)
         moved = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
         for k in moved:
             print(f"{nb}: {k}: {old.get(k, '<new>')!r} -> {new.get(k, '<removed>')!r}")
-        for p in dst.glob("*.png"):
+        for p in [*dst.glob("*.png"), *regression_files(dst)]:
             p.unlink()
-        for p in src.glob("*.png"):
+        for p in [*src.glob("*.png"), *regression_files(src)]:
             shutil.copy2(p, dst / p.name)
-        shutil.copy2(src / "numbers.json", dst / "numbers.json")
         print(f"{nb}: {len(moved)} quantities moved; {len(list(src.glob('*.png')))} figures copied")
 
 
