@@ -1,7 +1,7 @@
 """rattle: gear-rattle models of automotive manual transmissions.
 
-A reproduction of W. Zhao (2002), *Modeling and Analysis of Gear Rattle in
-Automotive Transmissions* (U. Maryland).  Units and signs: see
+A reproduction of W. Zhao's 2002 PhD dissertation on gear rattle in automotive
+transmissions (U. Maryland); full reference in ``book/references.md``.  Units and signs: see
 :mod:`rattle.conventions`.  Data flow, one way::
 
     transmission (TOML) -> components (excitation, clutch, mesh, contact)

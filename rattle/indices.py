@@ -95,8 +95,7 @@ References
 ----------
 .. [1] C. Padmanabhan, T. E. Rook, R. Singh, "Modeling of automotive gear
    rattle phenomenon: state of the art", SAE Technical Paper 951316 (1995).
-.. [2] W. Zhao, *Modeling and Analysis of Gear Rattle in Automotive
-   Transmissions*, PhD thesis, University of Maryland (2002), §4.5,
+.. [2] W. Zhao, PhD thesis on gear rattle, University of Maryland (2002), §4.5,
    eqs 4.6–4.11.
 """
 

@@ -61,8 +61,7 @@ start-up transient followed by a steady mode shows up as a change of label.
 
 References
 ----------
-.. [1] W. Zhao, *Modeling and Analysis of Gear Rattle in Automotive
-   Transmissions*, PhD thesis, University of Maryland (2002), §5.3, Figs 5.1–5.3.
+.. [1] W. Zhao, PhD thesis on gear rattle, University of Maryland (2002), §5.3, Figs 5.1–5.3.
 .. [2] C. Padmanabhan, T. E. Rook, R. Singh, "Modeling of automotive gear
    rattle phenomenon: state of the art", SAE Technical Paper 951316 (1995).
 """
