@@ -8,6 +8,9 @@ parts:
     chapters:
       - file: notebooks/ch2_excitation_and_clutch
       - file: notebooks/ch2_powertrain_model
+  - caption: "Chapter 3: numerical algorithms"
+    chapters:
+      - file: notebooks/ch3_fet
   - caption: Reproduction
     chapters:
       - file: book/ledger

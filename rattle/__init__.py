@@ -23,14 +23,17 @@ from rattle.modes import classify_by_period, classify_rattle_mode
 from rattle.pair import HarmonicDrive, PiecewiseLinearDrive, RattlePair, solve_pair, thesis_drive, thesis_pair
 from rattle.result import ContactEvent, Solution
 from rattle.solvers.exact import perturbation_growth, solve_pair_exact
+from rattle.solvers.fet import BacklashOscillator, LinearSystem, solve_fet, solve_fet_periodic, solve_pair_fet
 from rattle.transmission import Transmission, load_transmission
 
 __all__ = [
     "BacklashContact",
+    "BacklashOscillator",
     "ClutchDamper",
     "ContactEvent",
     "EngineTorque",
     "HarmonicDrive",
+    "LinearSystem",
     "MeshStiffness",
     "ParameterError",
     "PiecewiseLinearDrive",
@@ -58,8 +61,11 @@ __all__ = [
     "simulate_decoupled",
     "simulate_four_dof",
     "simulate_full",
+    "solve_fet",
+    "solve_fet_periodic",
     "solve_pair",
     "solve_pair_exact",
+    "solve_pair_fet",
     "thesis_drive",
     "thesis_pair",
 ]

@@ -10,10 +10,7 @@ import pytest
 
 import rattle
 
-MODULES = sorted(
-    m.name for m in pkgutil.walk_packages(rattle.__path__, prefix="rattle.")
-    if not m.name.startswith(("rattle.fet", "rattle.solvers.fet", "rattle.floquet"))  # under construction
-)
+MODULES = sorted(m.name for m in pkgutil.walk_packages(rattle.__path__, prefix="rattle."))
 
 
 @pytest.mark.parametrize("name", MODULES)
