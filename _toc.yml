@@ -8,6 +8,7 @@ parts:
     chapters:
       - file: notebooks/ch2_excitation_and_clutch
       - file: notebooks/ch2_powertrain_model
+      - file: notebooks/ch2_decoupling
   - caption: "Chapter 3: numerical algorithms"
     chapters:
       - file: notebooks/ch3_fet

@@ -296,6 +296,15 @@ def test_images_exist_and_are_valid(page: Page):
     for img in imgs:
         src = img.get("src", "")
         assert src, f"<img> without src: {img}"
+        if src.startswith("blob:"):
+            # drawn by the ipywidgets manager from saved widget state (an Image widget's bytes or an
+            # Output widget's PNG): the image must be embedded in the page's widget state (so it shows offline)
+            state = page.html_file.read_text(encoding="utf-8")
+            embedded = '"ImageModel"' in state or '"image/png"' in state
+            assert "application/vnd.jupyter.widget-state+json" in state and embedded, (
+                f"<img src={src!r}> is a blob but the page embeds no widget image"
+            )
+            continue
         name, raw = _image_bytes(page, src)
         _check_image(name, raw)
 

@@ -1,0 +1,202 @@
+"""Decoupled versus full model study (rattle.decoupling): eq 2.19 lumping, Table 2.1 plumbing, hit back."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import rattle.decoupling as dcp
+from rattle.baseline import build_baseline, simulate_baseline
+from rattle.decoupling import (
+    THESIS_PAIRS,
+    SampledDrive,
+    check_study_pair,
+    compare_speed,
+    four_dof_study,
+    harmonic_response,
+    hit_back,
+    lumped_inertia,
+    peak_force_per_impact_speed,
+    table_2_1,
+)
+from rattle.errors import ParameterError
+from rattle.result import ContactEvent, Solution
+from rattle.transmission import load_transmission
+
+
+@pytest.fixture(scope="module")
+def tr():
+    return load_transmission()
+
+
+def test_lumped_inertia_is_eq_2_19_by_hand(tr):
+    """I22 + I44 (r_b12/r_b22)^2 from the data file's numbers, computed here by hand.
+
+    Input-shaft DOF of the rigid speed-1 model: clutch hub 2.0e-3 + bare shaft 9.55e-4 + fixed 2nd pinion
+    4.5e-5 (the 1st pinion is integral, 0) = 3.0e-3 kg m^2.  Pair 2 members share m_t and alpha_t, so
+    r_b12 / r_b22 = z_in / z_out = 17 / 36; loose 2nd gear I44 = 1.05e-3 kg m^2.
+    """
+    li = lumped_inertia(tr, 1, 2)
+    i22 = 2.0e-3 + 9.55e-4 + 4.5e-5
+    assert li.dof_name == "input"
+    assert li.station_full == pytest.approx(i22, rel=1e-12)
+    assert li.ratio == pytest.approx(17.0 / 36.0, rel=1e-12)
+    assert li.reflected == pytest.approx(1.05e-3 * (17.0 / 36.0) ** 2, rel=1e-12)
+    assert li.lumped == pytest.approx(i22 + 1.05e-3 * (17.0 / 36.0) ** 2, rel=1e-12)
+
+
+def test_lumped_inertia_speed3_pair1_by_hand(tr):
+    """Speed 3: the loose 3rd gear (1.45e-4) is locked onto the input shaft and the loose 2nd gear stays lumped
+    there (1.05e-3 (17/36)^2); pair 1, the one set free: 13/46 teeth, I = 1.95e-3 kg m^2."""
+    li = lumped_inertia(tr, 3, 1)
+    i_in = 2.0e-3 + 9.55e-4 + 4.5e-5 + 1.45e-4 + 1.05e-3 * (17.0 / 36.0) ** 2
+    assert li.station_full == pytest.approx(i_in, rel=1e-12)
+    assert li.lumped - li.station_full == pytest.approx(1.95e-3 * (13.0 / 46.0) ** 2, rel=1e-12)
+
+
+def test_thesis_pairs():
+    assert THESIS_PAIRS == {1: 2, 2: 1, 3: 1, 4: 1, 5: 1}
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda t: check_study_pair(t, 7), "speed"),
+        (lambda t: check_study_pair(t, 0, 2), "speed"),
+        (lambda t: check_study_pair(t, 1, 1), "pair"),  # pair 1 is laden in speed 1
+        (lambda t: check_study_pair(t, 3, 3), "pair"),
+        (lambda t: check_study_pair(t, 2, "1"), "pair"),
+        (lambda t: lumped_inertia(t, 6), "speed"),
+        (lambda t: compare_speed(t, 2, pair=2), "pair"),
+        (lambda t: compare_speed(t, 1, n_periods=1), "n_periods"),
+        (lambda t: compare_speed(t, 1, settle_periods=-1), "settle_periods"),
+        (lambda t: table_2_1(t, speeds=[1, 6]), "speed"),
+        (lambda t: table_2_1(t, speeds=[]), "speeds"),
+        (lambda t: table_2_1(t, speeds=[4], pairs={4: 4}), "pair"),
+        (lambda t: harmonic_response(build_baseline(t, 1), [40.0], [-1.0]), "frequencies"),
+        (lambda t: four_dof_study(t, t_end=0.1, settle=0.2), "settle"),
+    ],
+)
+def test_bad_inputs_name_the_parameter(tr, call, name):
+    with pytest.raises(ParameterError) as info:
+        call(tr)
+    assert info.value.name == name
+
+
+def test_table_2_1_uses_the_thesis_pair_of_every_speed(tr, monkeypatch):
+    calls = []
+
+    def fake(transmission, speed, pair, *args):
+        calls.append((speed, pair))
+        return ("row", speed, pair)
+
+    monkeypatch.setattr(dcp, "compare_speed", fake)
+    tab = table_2_1(tr)
+    assert calls == [(1, 2), (2, 1), (3, 1), (4, 1), (5, 1)]
+    assert len(tab.rows) == 5
+    table_2_1(tr, speeds=[2], pairs={2: 3})
+    assert calls[-1] == (2, 3)
+
+
+@pytest.fixture(scope="module")
+def short_speed1(tr):
+    return compare_speed(tr, 1, settle_periods=0, n_periods=2, samples_per_period=4096,
+                         exact_samples_per_period=2048)
+
+
+def test_compare_speed_structure(short_speed1):
+    r = short_speed1
+    assert r.speed == 1 and r.pair == 2 and r.pairs == (2, 3, 4, 5)
+    assert r.window == pytest.approx((0.0, 2 * 2 * math.pi / 38.8))
+    for model, methods in dcp.STUDY_MODELS.items():
+        for m in methods:
+            assert set(r.e1[model][m]) == {2, 3, 4, 5}
+            assert all(math.isfinite(v) and v > 0 for v in r.e1[model][m].values())
+        assert len(r.per_period[model]) == 2
+    # every model rattles at speed 1 (impacts in the window)
+    assert all(r.impacts[k][2]["impacts_per_period"] > 0 for k in dcp.STUDY_MODELS)
+    assert r.rss("full") >= r.value("full")
+    assert r.ratio() == pytest.approx(r.value("decoupled") / r.value("full"))
+    assert 0.0 < r.inertia_ratio < 0.2
+    assert all(v > 0 for v in r.wall.values())
+    row = dcp.Table21((r,)).to_json()["speed1"]
+    assert row["pair"] == 2 and row["thesis_ratio"] == 1.1059
+    assert row["ratio_uniform"] == pytest.approx(r.ratio())
+
+
+def test_harmonic_response_is_the_steady_state_of_the_baseline(tr):
+    """The frequency response of the linearised rigid baseline equals a long simulation after the transient.
+
+    The clutch stays in its drive stage at the cruise point, so the steady state is exactly linear; the
+    transient decays as exp(-0.05 * 93 t), < 1e-6 after 3 s.  Tolerance 1e-4 of the amplitude (Radau at
+    rtol 1e-8 plus the EOM acceleration).
+    """
+    for speed in (1, 4):
+        base = build_baseline(tr, speed)
+        hr = harmonic_response(base)
+        assert hr.linear
+        te = np.linspace(3.0, 3.0 + 2 * math.pi / 38.8, 801)
+        sol = simulate_baseline(base, (0.0, te[-1]), t_eval=np.concatenate([[0.0], te]))
+        for dof in range(base.n_dof):
+            a_sim = sol.extras["alpha"][1:, dof]
+            a_h = hr.acceleration(dof, te)
+            amp = hr.acceleration_drive(dof).amplitudes[0]
+            assert np.max(np.abs(a_sim - a_h)) < 1e-4 * amp
+        assert hr.mean_square_acceleration(0) == pytest.approx(np.mean(hr.acceleration(0, te[:-1]) ** 2), rel=1e-6)
+
+
+def test_harmonic_response_flags_a_clutch_stage_change(tr):
+    base = build_baseline(tr, 1)
+    assert harmonic_response(base, [40.0], [38.8]).linear
+    # 150 N m of fluctuation swings the wind-up by ~10 deg about 12.4 deg: it crosses beta1 = 3 deg
+    assert not harmonic_response(base, [150.0], [38.8]).linear
+
+
+def test_hit_back_of_synthetic_signals():
+    t = np.linspace(0.0, 1.0, 1001)
+    a_dec = 10.0 * np.sin(2 * np.pi * t)
+    spike = np.zeros_like(t)
+    spike[500] = 300.0
+    y = np.zeros((t.size, 2))
+    dec = Solution(t, y, extras={"alpha": a_dec[:, None]})
+    full = Solution(t, y, extras={"alpha": (a_dec + spike)[:, None]})
+    hb = hit_back(full, dec, dof=0, n_dof=1)
+    assert hb.max_alpha_diff == pytest.approx(300.0)
+    assert hb.max_alpha_dec == pytest.approx(10.0, rel=1e-5)
+    assert hb.max_ratio == pytest.approx(30.0, rel=1e-5)
+    assert hb.rms_ratio == pytest.approx(300.0 / math.sqrt(1001) / (10.0 / math.sqrt(2)), rel=2e-3)
+    with pytest.raises(ParameterError):
+        hit_back(full, Solution(t[:-1], y[:-1], extras={"alpha": a_dec[:-1, None]}), 0, 1)
+
+
+def test_peak_force_per_impact_speed_synthetic():
+    t = np.linspace(0.0, 1.0, 101)
+    f = np.zeros((t.size, 1))
+    f[10:21, 0] = 50.0 * np.sin(np.pi * (t[10:21] - 0.1) / 0.1)
+    f[60:71, 0] = -20.0 * np.sin(np.pi * (t[60:71] - 0.6) / 0.1)
+    ev = (ContactEvent(0.1, 1, True, 0.5), ContactEvent(0.2, 1, False, -0.4),
+          ContactEvent(0.6, -1, True, -0.25), ContactEvent(0.7, -1, False, 0.2), ContactEvent(0.9, 1, True, 1.0))
+    sol = Solution(t, np.zeros((t.size, 2)), events=ev, extras={"contact_force": f})
+    np.testing.assert_allclose(peak_force_per_impact_speed(sol), [50.0 / 0.5, 20.0 / 0.25], rtol=1e-12)
+
+
+def test_sampled_drive():
+    t = np.linspace(0.0, 0.2, 2001)
+    d = SampledDrive(t, 300.0 * np.sin(38.8 * t))
+    ts = np.array([0.0, 0.0123, 0.1, 0.19999])
+    np.testing.assert_allclose(d(ts), 300.0 * np.sin(38.8 * ts), atol=1e-6)
+    f = d._scalar()
+    np.testing.assert_allclose([f(x) for x in ts], d(ts), rtol=1e-12, atol=1e-9)
+    with pytest.raises(ParameterError) as info:
+        SampledDrive(t**2, t)
+    assert info.value.name == "t"
+
+
+def test_four_dof_study_short(tr):
+    st = four_dof_study(tr, t_end=0.12, dt=1e-4, settle=0.06)
+    assert st.full.stats["dof_names"] == st.DOF_NAMES
+    assert st.hit_back.max_theta_diff < 1e-4  # angles alike (Figs 2.13/2.14)
+    assert st.hit_back.max_alpha_diff > st.hit_back.max_alpha_dec  # impacts jolt the light input shaft
+    assert st.gear.pair == 2 and st.gear.rb_driving == pytest.approx(st.inertia.ratio * st.gear.rb_driven)

@@ -1,0 +1,135 @@
+"""Fast explorer of the speed-1, pair-2 rattle pair (rattle.explorer)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rattle.baseline import simulate_baseline
+from rattle.errors import ParameterError
+from rattle.explorer import SLIDERS, ExplorerView, build_explorer, explore, explorer_widget, random_settings
+from rattle.modes import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_explorer()
+
+
+@pytest.fixture(scope="module")
+def default(model):
+    return explore(model)
+
+
+def test_fast_path_drive_matches_a_long_baseline_simulation(model, default):
+    """The harmonic driving-gear and flywheel accelerations equal the baseline's steady state.
+
+    Rigid speed-1 baseline from the cruise operating point, 3 s (transient exp(-0.05*93*3) ~ 1e-6), compared
+    over one period; tolerance 1e-4 of the amplitude (the response is linear while the clutch stays in K1).
+    """
+    d = model.driver
+    T = default.period
+    te = np.linspace(3.0, 3.0 + T, 601)
+    sol = simulate_baseline(model.baseline, (0.0, te[-1]), t_eval=np.concatenate([[0.0], te]))
+    drive = default.response.acceleration_drive(d.dof)
+    assert drive.frequencies[0] == pytest.approx(38.8)
+    a_sim = sol.extras["alpha"][1:, d.dof]
+    assert np.max(np.abs(a_sim - drive(te))) < 1e-4 * drive.amplitudes[0]
+    a_f = sol.extras["alpha"][1:, model.baseline.engine_dof]
+    a_fh = default.response.acceleration(model.baseline.engine_dof, te)
+    assert np.max(np.abs(a_f - a_fh)) < 1e-4 * np.max(np.abs(a_fh))
+    # and the explorer's own samples of the driving acceleration are that drive
+    np.testing.assert_allclose(default.alpha_driving, drive(default.t), rtol=1e-12, atol=1e-9)
+
+
+def test_default_rattles_on_both_flanks(default):
+    assert default.linear
+    assert default.n_drive > 0 and default.n_coast > 0
+    assert default.mode in (DOUBLE_SIDED, "irregular")
+    assert default.e1 > 1.0  # impulsive gear acceleration against a smooth flywheel
+    assert 1.0e-4 < np.max(np.abs(default.q)) < 2.0e-4  # bounded by the backlash plus a tooth deflection
+
+
+def test_large_drag_stops_coast_impacts(model, default):
+    """Drag holds the loose gear on its drive flank (Zhao 2002, §5.2): single-sided or no impacts, lower E1."""
+    heavy = explore(model, drag_torque=0.1)
+    assert heavy.n_coast == 0
+    assert heavy.mode in (SINGLE_SIDED, NO_IMPACT)
+    assert heavy.e1 < default.e1
+    assert np.all(heavy.q > 0.0)  # stays on the drive side of the gap
+
+
+def test_no_excitation_no_rattle(model):
+    res = explore(model, amplitude=0.0)
+    assert res.impacts_per_period == 0 and res.e1 == 0.0 and res.mode == NO_IMPACT
+
+
+def test_isolation_above_the_clutch_mode(model):
+    """Above the clutch mode (~93 rad/s) the driving-gear acceleration falls with frequency (mass line)."""
+    amps = [explore(model, frequency=w, n_periods=2, settle_periods=0, samples_per_period=256)
+            .response.acceleration_drive(model.driver.dof).amplitudes[0] for w in (150.0, 200.0, 300.0)]
+    assert amps[0] > amps[1] > amps[2]
+
+
+def test_backlash_and_damping_enter_the_pair(model):
+    res = explore(model, backlash=50e-6, damping_ratio=0.2, n_periods=2)
+    assert res.params["backlash"] == 50e-6 and res.params["damping_ratio"] == 0.2
+    assert np.max(np.abs(res.q)) < 50e-6 + 2e-6  # the new gap bounds the motion
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"backlash": -1e-5}, "backlash"),
+        ({"backlash": 0.0}, "backlash"),
+        ({"damping_ratio": 1.2}, "damping_ratio"),
+        ({"drag_torque": -0.1}, "drag_torque"),
+        ({"frequency": 0.0}, "frequency"),
+        ({"amplitude": float("nan")}, "amplitude"),
+        ({"n_periods": 0}, "n_periods"),
+    ],
+)
+def test_bad_explore_inputs(model, kwargs, name):
+    with pytest.raises(ParameterError) as info:
+        explore(model, **kwargs)
+    assert info.value.name == name
+
+
+def test_bad_model_choices():
+    with pytest.raises(ParameterError) as info:
+        build_explorer(speed=9)
+    assert info.value.name == "speed"
+    with pytest.raises(ParameterError) as info:
+        build_explorer(speed=1, pair=1)
+    assert info.value.name == "pair"
+    with pytest.raises(ParameterError) as info:
+        random_settings(0)
+    assert info.value.name == "n"
+
+
+def test_view_reuses_its_lines(default, model):
+    view = ExplorerView()
+    lines = (view.l_q, view.l_f, view.l_a)
+    png = view.update(default)
+    png2 = view.update(explore(model, drag_torque=0.1, n_periods=2))
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and png2[:8] == png[:8]
+    assert (view.l_q, view.l_f, view.l_a) == lines
+    assert view.axes[0].get_lines()[0] is view.l_q
+
+
+def test_random_settings_in_range():
+    for s in random_settings(20, seed=3):
+        for name, (_label, lo, hi, _step, unit) in SLIDERS.items():
+            assert lo * unit <= s[name] <= hi * unit + 1e-15
+
+
+def test_widget_redraws_on_slider_change(model):
+    box = explorer_widget(model, n_periods=2, samples_per_period=1024)
+    assert set(box.sliders) == set(SLIDERS)
+    first = box.last
+    box.sliders["drag_torque"].value = 0.05
+    assert box.last is not first and box.last.params["drag_torque"] == pytest.approx(0.05)
+    assert box.children[1].value[:4] == b"\x89PNG"
+    assert math.isfinite(box.last.e1)
