@@ -12,6 +12,9 @@ parts:
   - caption: "Chapter 3: numerical algorithms"
     chapters:
       - file: notebooks/ch3_fet
+  - caption: "Chapter 4: the NT350 transmission"
+    chapters:
+      - file: notebooks/ch4_nt350
   - caption: Reproduction
     chapters:
       - file: book/ledger
