@@ -75,9 +75,21 @@ def kernel_env() -> dict[str, str]:
     return env
 
 
-def execute_notebook(name: str, mode: str, results: Path, stage: Path, timeout: int = 1800) -> float:
-    """Execute ``<name>.ipynb`` with papermill into the stage; return the wall time [s]."""
+def execute_notebook(name: str, mode: str, results: Path, stage: Path, timeout: int = 900) -> float:
+    """Execute ``<name>.ipynb`` with papermill into the stage; return the wall time [s].
+
+    The kernel talks over IPC sockets rather than TCP: concurrent builds on one machine cannot race for
+    the same ports (a TCP port race was seen to hang a kernel), and no unencrypted-TCP warning is printed.
+    ``timeout`` is per cell [s].
+    """
     import papermill as pm
+    from jupyter_client.manager import KernelManager
+
+    class IPCKernelManager(KernelManager):
+        def __init__(self, **kwargs):
+            kwargs.setdefault("transport", "ipc")
+            kwargs.setdefault("ip", str(stage / f".kernel-{Path(name).name}"))
+            super().__init__(**kwargs)
 
     src = REPO / f"{name}.ipynb"
     out_dir = results / Path(name).name
@@ -100,6 +112,7 @@ def execute_notebook(name: str, mode: str, results: Path, stage: Path, timeout: 
             execution_timeout=timeout,
             progress_bar=False,
             log_output=False,
+            kernel_manager_class=IPCKernelManager,
         )
     finally:
         os.environ.clear()
