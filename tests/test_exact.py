@@ -3,6 +3,9 @@
 Reference values are written out here from textbook formulas (the linear damped
 oscillator under harmonic forcing, e.g. Meirovitch, *Elements of Vibration
 Analysis*, ch. 3; shared/spec/fet.md §3.1), never taken from the code under test.
+The thesis-like case is also checked against an independent integration (DOP853
+at rtol 1e-12 with event restarts), and the fast path (``search="auto"``) against
+the general certified march (``search="march"``) switch by switch.
 """
 
 from __future__ import annotations
@@ -16,9 +19,11 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson
 
+import rattle.solvers.exact as exact_mod
 from rattle.errors import ParameterError, SolverError
 from rattle.pair import HarmonicDrive, PiecewiseLinearDrive, RattlePair, thesis_drive, thesis_pair
 from rattle.solvers.exact import perturbation_growth, solve_pair_exact
+from rattle.solvers.ode import solve_pair_ode
 
 T_DRIVE = 2 * math.pi / 38.8  # one period of the speed-1 excitation [s]
 
@@ -237,6 +242,124 @@ def test_piecewise_linear_ramp_in_free_flight_is_a_cubic() -> None:
     np.testing.assert_allclose(sol.y[:, 0], np.where(t <= 0.1, up, down), rtol=1e-12, atol=1e-16)
 
 
+# ------------------------------------------------- independent reference and fast path
+def test_exact_agrees_with_an_independent_high_accuracy_integration() -> None:
+    """Two drive periods from rest: DOP853 at rtol 1e-12 with event restarts agrees within 1e-6·b.
+
+    Over two periods an initial error grows about 150-fold (see the sensitivity tests), so the
+    integrator's ~1e-12 relative error stays far inside the bound; the switch sequences agree too.
+    """
+    b = 1.25e-4
+    t = np.linspace(0.0, 2 * T_DRIVE, 2001)
+    ex = solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 2 * T_DRIVE), t_eval=t)
+    ref = solve_pair_ode(thesis_pair(), thesis_drive(), (0.0, 2 * T_DRIVE), method="DOP853", rtol=1e-12, t_eval=t)
+    assert np.max(np.abs(ex.y[:, 0] - ref.y[:, 0])) <= 1e-6 * b
+    assert [(e.side, e.entered) for e in ex.events] == [(e.side, e.entered) for e in ref.events]
+    for ea, eb in zip(ex.events, ref.events, strict=True):
+        assert ea.t == pytest.approx(eb.t, abs=1e-9)
+        assert ea.velocity == pytest.approx(eb.velocity, rel=1e-5, abs=1e-9)
+
+
+def _fast_cases():
+    rng = np.random.default_rng(7)
+    yield thesis_pair(), thesis_drive(), (0.0, 3 * T_DRIVE), (0.0, 0.0)
+    yield thesis_pair(drag_torque=0.02), thesis_drive(), (0.0, T_DRIVE), (3e-5, 0.004)
+    yield thesis_pair(), thesis_drive(4000.0), (0.0, T_DRIVE), (0.0, 0.0)
+    yield thesis_pair(damping_ratio=0.0), thesis_drive(), (0.0, T_DRIVE), (0.0, 0.0)
+    yield (
+        thesis_pair(half_backlash=0.0, drag_torque=0.02),
+        HarmonicDrive([1.35e5], [12515.0], [1.57]),
+        (0, 0.006),
+        (
+            2e-6,
+            -0.01,
+        ),
+    )
+    for _ in range(12):  # random damping, drag, amplitude, frequency, offset and start
+        pair = thesis_pair(damping_ratio=rng.uniform(0.0, 0.8), drag_torque=rng.uniform(-0.1, 0.1))
+        w = rng.choice([38.8, rng.uniform(5.0, 500.0), rng.uniform(0.05, 2.0) * pair.natural_frequency])
+        amp = 10 ** rng.uniform(1.0, 4.0) * max(1.0, (w / 1000.0) ** 2)
+        drive = HarmonicDrive([amp], [w], [rng.uniform(0, 6.3)], offset=rng.uniform(-100.0, 100.0))
+        y0 = (rng.uniform(-1.3e-4, 1.3e-4), rng.uniform(-0.03, 0.03))
+        yield pair, drive, (0.0, 0.1), y0
+
+
+def test_fast_path_agrees_with_the_general_march_switch_by_switch() -> None:
+    """From every switch state of the fast path, the certified general march finds the same next switch.
+
+    This local check is immune to the sensitive dependence of the rattle on round-off; it also
+    compares the fast path with ``search="march"`` over the first switches.
+    """
+    checked = 0
+    for pair, drive, span, y0 in _fast_cases():
+        b = pair.half_backlash
+        fast = solve_pair_exact(pair, drive, span, y0)
+        march = solve_pair_exact(pair, drive, span, y0, search="march")
+        assert all(span[0] <= e.t <= span[1] for e in fast.events)
+        n = min(len(fast.events), len(march.events), 20)  # before round-off differences can grow
+        assert [(e.side, e.entered) for e in fast.events[:n]] == [(e.side, e.entered) for e in march.events[:n]]
+        for ea, eb in zip(fast.events[:n], march.events[:n], strict=True):
+            assert ea.t == pytest.approx(eb.t, rel=1e-9, abs=1e-15)
+        mod = exact_mod._build_model(pair, drive)
+        a_c = pair.base_radius_driving * drive.offset + pair.drag_acceleration
+        for e, nxt in zip(fast.events, fast.events[1:], strict=False):
+            if nxt.t == e.t:  # an exit and an entry at one instant (b = 0)
+                continue
+            left = span[1] - e.t
+            if e.entered:  # contact on e.side from the boundary
+                v0 = e.velocity if e.side * e.velocity >= 0 else 0.0
+                tau, hit, _, _, _ = exact_mod._march_contact(mod, e.side, e.t, 0.0, v0, a_c, 0.0, left, True)
+                side = e.side
+                assert hit
+            else:  # free flight from the boundary
+                v0 = e.velocity if -e.side * e.velocity >= 0 else 0.0
+                start = 0 if e.side == 1 else 1
+                tau, hit, _, _ = exact_mod._march_free(mod, e.t, e.side * b, v0, a_c, 0.0, left, start)
+                assert hit is not None
+                side = 1 if hit == 0 else -1
+            assert side == nxt.side
+            assert e.t + tau == pytest.approx(nxt.t, rel=1e-9, abs=1e-15)
+            checked += 1
+    assert checked > 500
+
+
+def test_fast_path_needs_the_general_march_rarely(monkeypatch) -> None:
+    """On the thesis case almost every switch is certified by the fast path itself."""
+    calls = {"free": 0, "contact": 0}
+    march_free, march_contact = exact_mod._march_free, exact_mod._march_contact
+
+    def count_free(*a):
+        calls["free"] += 1
+        return march_free(*a)
+
+    def count_contact(*a):
+        calls["contact"] += 1
+        return march_contact(*a)
+
+    monkeypatch.setattr(exact_mod, "_march_free", count_free)
+    monkeypatch.setattr(exact_mod, "_march_contact", count_contact)
+    sol = solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 5 * T_DRIVE))
+    n_free = n_contact = sol.n_switches // 2
+    assert calls["contact"] == 0  # measured: every contact exit certified
+    assert calls["free"] <= 0.2 * n_free  # measured: ~11% of the flights (turning back near a flank)
+    assert n_contact > 80
+
+
+def test_events_are_genuine_contact_events() -> None:
+    """The fast event construction gives the same frozen objects as the ContactEvent constructor."""
+    from dataclasses import FrozenInstanceError
+
+    from rattle.result import ContactEvent
+
+    sol = solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE))
+    rebuilt = [ContactEvent(e.t, e.side, e.entered, e.velocity) for e in sol.events]
+    assert list(sol.events) == rebuilt
+    assert [hash(e) for e in sol.events] == [hash(e) for e in rebuilt]
+    assert all(type(e) is ContactEvent and e.pair is None for e in sol.events)
+    with pytest.raises(FrozenInstanceError):
+        sol.events[0].t = 0.0  # type: ignore[misc]
+
+
 # ------------------------------------------------------------------ sensitivity
 def test_perturbation_growth_of_the_thesis_case() -> None:
     g = perturbation_growth(thesis_pair(), thesis_drive(), (0.0, 2 * T_DRIVE), delta=1e-12, n_samples=2001)
@@ -276,6 +399,9 @@ def test_exact_rejects_what_it_cannot_solve() -> None:
     with pytest.raises(ParameterError) as err:
         solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 0.01), max_switches=0)
     assert err.value.name == "max_switches"
+    with pytest.raises(ParameterError) as err:
+        solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, 0.01), search="newton")
+    assert err.value.name == "search"
     with pytest.raises(ParameterError) as err:
         perturbation_growth(thesis_pair(), thesis_drive(), (0.0, 0.01), delta=-1.0)
     assert err.value.name == "delta"
