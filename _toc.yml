@@ -15,6 +15,9 @@ parts:
   - caption: "Chapter 4: the NT350 transmission"
     chapters:
       - file: notebooks/ch4_nt350
+  - caption: "Chapter 5: parametric studies"
+    chapters:
+      - file: notebooks/ch5_parametric
   - caption: Reproduction
     chapters:
       - file: book/ledger
