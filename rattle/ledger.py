@@ -157,16 +157,20 @@ def render_page(results: Path) -> str:
     for chapter in sorted({it.chapter for it in items}):
         lines += [f"## Chapter {chapter}", "", "| item | what we computed | thesis | ours | verdict |",
                   "|---|---|---|---|---|"]
+        reasons = []
         for it in (i for i in items if i.chapter == chapter):
             if it.id not in by_id:
                 lines.append(f"| {_cell(it.id)} | {_cell(it.shows)} | {_cell(it.claim)} | - | *not built yet* |")
                 continue
             for r in by_id[it.id]:
-                verdict = f"**{r.verdict}**" + (f": {_cell(r.reason)}" if r.reason else "")
                 src = f" ({r.notebook})" if r.notebook else ""
                 cells = [r.id, r.computed + src, r.thesis, r.ours]
-                lines.append("| " + " | ".join(_cell(c) for c in cells) + f" | {verdict} |")
+                lines.append("| " + " | ".join(_cell(c) for c in cells) + f" | **{r.verdict}** |")
+                if r.reason:
+                    reasons.append(f"- **{_cell(r.id)}** ({r.verdict}): {_cell(r.reason)}")
         lines.append("")
+        if reasons:
+            lines += [f"How each chapter-{chapter} verdict was decided:", "", *reasons, ""]
     return "\n".join(lines) + "\n"
 
 

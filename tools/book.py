@@ -128,10 +128,9 @@ def execute_notebook(name: str, mode: str, results: Path, stage: Path, timeout: 
     return elapsed
 
 
-def stage_sources(stage: Path, mode: str) -> None:
+def stage_sources(stage: Path) -> None:
     """Copy the book's markdown pages and configuration into the stage (execution switched off there)."""
-    for item in ("_toc.yml",):
-        shutil.copy2(REPO / item, stage / item)
+    shutil.copy2(REPO / "_toc.yml", stage / "_toc.yml")
     config = yaml.safe_load((REPO / "_config.yml").read_text())
     config.setdefault("execute", {})["execute_notebooks"] = "off"  # executed above by papermill
     (stage / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
@@ -150,7 +149,7 @@ def build(mode: str = "full", root: Path = REPO) -> Path:
     stage.mkdir(parents=True)
     t0 = time.perf_counter()
     vendor_assets(REPO / "book" / "_static" / "vendor")
-    stage_sources(stage, mode)
+    stage_sources(stage)
     timings = {}
     for name in toc_notebooks():
         print(f"[book] executing {name}.ipynb (mode={mode}) ...", flush=True)
