@@ -163,11 +163,10 @@ def render_page(results: Path) -> str:
                 lines.append(f"| {_cell(it.id)} | {_cell(it.shows)} | {_cell(it.claim)} | - | *not built yet* |")
                 continue
             for r in by_id[it.id]:
-                src = f" ({r.notebook})" if r.notebook else ""
-                cells = [r.id, r.computed + src, r.thesis, r.ours]
+                cells = [r.id, r.computed, r.thesis, r.ours]
                 lines.append("| " + " | ".join(_cell(c) for c in cells) + f" | **{r.verdict}** |")
-                if r.reason:
-                    reasons.append(f"- **{_cell(r.id)}** ({r.verdict}): {_cell(r.reason)}")
+                src = f" [{r.notebook}]" if r.notebook else ""
+                reasons.append(f"- **{_cell(r.id)}** ({r.verdict}){_cell(src)}: {_cell(r.reason or '-')}")
         lines.append("")
         if reasons:
             lines += [f"How each chapter-{chapter} verdict was decided:", "", *reasons, ""]

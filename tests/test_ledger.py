@@ -35,8 +35,8 @@ def test_page_from_report_rows(tmp_path):
     rep.write()
     page = render_page(tmp_path)
     assert "31 thesis items; 2 with computed rows (1 reproduced, 1 partly); 29 not built yet" in page
-    assert "| Fig 2.2 | computed it (nb) | two pulses | 2 pulses | **reproduced** |" in page
-    assert "- **Table 2.1** (partly): relative difference 9.09%" in page
+    assert "| Fig 2.2 | computed it | two pulses | 2 pulses | **reproduced** |" in page
+    assert "- **Table 2.1** (partly) [nb]: relative difference 9.09%" in page
     assert page.count("*not built yet*") == 29
 
 
