@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from closed_forms import linear_response
 from scipy.integrate import simpson
 
 import rattle.solvers.exact as exact_mod
@@ -26,25 +27,6 @@ from rattle.solvers.exact import perturbation_growth, solve_pair_exact
 from rattle.solvers.ode import solve_pair_ode
 
 T_DRIVE = 2 * math.pi / 38.8  # one period of the speed-1 excitation [s]
-
-
-def linear_response(m, c, k, f0, f, w, x0, v0, t):
-    """Textbook solution of m x'' + c x' + k x = f0 + f cos(w t), x(0)=x0, x'(0)=v0."""
-    wn = math.sqrt(k / m)
-    zeta = c / (2 * math.sqrt(k * m))
-    wd = wn * math.sqrt(1 - zeta**2)
-    den = (k - m * w**2) ** 2 + (c * w) ** 2
-    xc, xs = f * (k - m * w**2) / den, f * c * w / den
-    xp = f0 / k + xc * np.cos(w * t) + xs * np.sin(w * t)
-    vp = -xc * w * np.sin(w * t) + xs * w * np.cos(w * t)
-    a = x0 - (f0 / k + xc)
-    bb = (v0 - xs * w + zeta * wn * a) / wd
-    env = np.exp(-zeta * wn * t)
-    x = xp + env * (a * np.cos(wd * t) + bb * np.sin(wd * t))
-    v = vp + env * (
-        -zeta * wn * (a * np.cos(wd * t) + bb * np.sin(wd * t)) + wd * (-a * np.sin(wd * t) + bb * np.cos(wd * t))
-    )
-    return x, v
 
 
 def pair_b(b: float, drag: float = 0.0) -> RattlePair:

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pytest
+from closed_forms import linear_response
 
 from rattle.errors import ParameterError, SolverError
 from rattle.pair import SOLVER_METHODS, HarmonicDrive, PiecewiseLinearDrive, solve_pair, thesis_drive, thesis_pair
@@ -26,19 +27,6 @@ from rattle.solvers.ode import solve_pair_ode
 ALL_SOLVERS = SOLVER_METHODS  # ("exact", "LSODA", "Radau", "BDF", "DOP853", "RK45")
 B = 1.25e-4
 T_DRIVE = 2 * math.pi / 38.8
-
-
-def linear_response(m, c, k, f0, f, w, x0, v0, t):
-    """Textbook solution of m x'' + c x' + k x = f0 + f cos(w t), x(0)=x0, x'(0)=v0."""
-    wn = math.sqrt(k / m)
-    zeta = c / (2 * math.sqrt(k * m))
-    wd = wn * math.sqrt(1 - zeta**2)
-    den = (k - m * w**2) ** 2 + (c * w) ** 2
-    xc, xs = f * (k - m * w**2) / den, f * c * w / den
-    xp = f0 / k + xc * np.cos(w * t) + xs * np.sin(w * t)
-    a = x0 - (f0 / k + xc)
-    bb = (v0 - xs * w + zeta * wn * a) / wd
-    return xp + np.exp(-zeta * wn * t) * (a * np.cos(wd * t) + bb * np.sin(wd * t))
 
 
 # --------------------------------------------------------------- every solver
@@ -110,7 +98,7 @@ def test_zero_backlash_matches_textbook(method: str) -> None:
     t = np.linspace(0, 0.006, 1201)
     y0 = (2e-6, -0.01)
     sol = solve_pair_ode(p, drive, (0.0, 0.006), y0, method=method, rtol=1e-10, atol=(1e-17, 1e-13), t_eval=t)
-    x = linear_response(
+    x, _ = linear_response(
         p.effective_mass,
         p.damping,
         p.stiffness,
@@ -131,7 +119,7 @@ def test_persistent_contact_matches_textbook_ode() -> None:
     drive = HarmonicDrive([amp], [38.8], [math.pi / 2])
     t = np.linspace(0, 0.1, 501)
     sol = solve_pair_ode(p, drive, (0.0, 0.1), y0, method="LSODA", rtol=1e-10, t_eval=t)
-    x = linear_response(
+    x, _ = linear_response(
         p.effective_mass,
         p.damping,
         p.stiffness,
