@@ -327,6 +327,30 @@ def test_fast_path_needs_the_general_march_rarely(monkeypatch) -> None:
     assert n_contact > 80
 
 
+def test_numba_kernel_agrees_with_the_python_fast_path() -> None:
+    """The optional compiled kernel gives the same switches, to round-off, as the pure-Python loop."""
+    pytest.importorskip("numba")
+    if exact_mod._kernel() is None:
+        pytest.skip("the numba kernel is not usable here")
+    long_case = (thesis_pair(), thesis_drive(), (0.0, 40 * T_DRIVE), (0.0, 0.0))  # grows the output arrays
+    for pair, drive, span, y0 in [*_fast_cases(), long_case]:
+        fast = solve_pair_exact(pair, drive, span, y0, accelerate=True)
+        ref = solve_pair_exact(pair, drive, span, y0, accelerate=False)
+        assert [(e.side, e.entered) for e in fast.events] == [(e.side, e.entered) for e in ref.events]
+        assert all(type(e.side) is int and type(e.entered) is bool for e in fast.events)
+        for ea, eb in zip(fast.events, ref.events, strict=True):
+            assert abs(ea.t - eb.t) <= 4 * np.spacing(abs(eb.t) + 1e-300)
+            assert ea.velocity == pytest.approx(eb.velocity, rel=1e-9, abs=1e-15)
+        assert fast.stats["n_segments"] == ref.stats["n_segments"]
+        np.testing.assert_array_equal(fast.t, ref.t)
+        b = max(pair.half_backlash, 1e-6)
+        assert np.max(np.abs(fast.y[:, 0] - ref.y[:, 0])) <= 1e-12 * b
+        np.testing.assert_array_equal(fast.extras["region"], ref.extras["region"])
+    for acc in (True, False):
+        with pytest.raises(SolverError):
+            solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE), max_switches=5, accelerate=acc)
+
+
 def test_events_are_genuine_contact_events() -> None:
     """The fast event construction gives the same frozen objects as the ContactEvent constructor."""
     from dataclasses import FrozenInstanceError

@@ -874,6 +874,81 @@ def _loop_fast(
     return segs, ev
 
 
+# ------------------------------------------------------- optional numba kernel
+#: Use the numba kernel of the fast loop (:mod:`rattle.solvers._exact_kernel`) when numba is
+#: installed; ``False`` forces the pure-Python loop (same switches, agreement to round-off).
+ACCELERATE = True
+_KERNEL: list[Any] = []  # [module or None], filled on first use (numba is imported lazily)
+
+
+def _kernel() -> Any:
+    if not _KERNEL:
+        try:
+            from rattle.solvers import _exact_kernel
+        except Exception:  # numba missing or unusable: the pure-Python loop
+            _exact_kernel = None  # type: ignore[assignment]
+        _KERNEL.append(_exact_kernel)
+    return _KERNEL[0]
+
+
+def _loop_kernel(
+    kern: Any,
+    mod: _Model,
+    t0: float,
+    t1: float,
+    region: int,
+    start: int | None,
+    q: float,
+    v: float,
+    a_c: float,
+    max_switches: int,
+    entered_from: Callable[[int, float, float], int],
+) -> tuple[np.ndarray, list[tuple[float, int, bool, float]]]:
+    """:func:`_loop_fast` run by the compiled kernel; the general march, ``entered_from`` and the
+    errors stay here (the kernel returns a status for them and is resumed)."""
+    if mod.harm:
+        (g, w, ph), (ghr, ghi) = mod.harm[0], mod.hp[0]
+    else:
+        g, w, ph, ghr, ghi = 0.0, 1.0, 0.0, 0.0, 0.0
+    b = mod.b
+    par = np.array([b, mod.sigma, mod.wd, mod.wn2, g, w, ph, ghr, ghi, a_c, t0, t1, mod.t_fast, float(max_switches)])
+    st = np.zeros(kern.N_STATE)
+    st[:5] = t0, region, -1 if start is None else start, q, v
+    segs, ev = np.empty((256, 6)), np.empty((512, 4))
+    while True:
+        status = kern.loop_fast(par, st, segs, ev)
+        if status == 0:
+            break
+        if status == 6:  # output full: grow and resume
+            segs = np.concatenate((segs, np.empty_like(segs)))
+            ev = np.concatenate((ev, np.empty_like(ev)))
+            continue
+        t, region, s0, q, v = st[0], int(st[1]), int(st[2]), st[3], st[4]
+        start = None if s0 < 0 else s0
+        if status == 1:
+            tau, hit, _, vv = _march_free(mod, t, q, v, a_c, 0.0, t1 - t, start)
+            st[9], st[10], st[12] = tau, 0 if hit is None else (1 if hit == 0 else -1), vv
+        elif status == 2:
+            tau, h, q_e, v_e, coef = _march_contact(
+                mod, region, t, q - region * b, v, a_c, 0.0, t1 - t, start is not None
+            )
+            st[9:17] = tau, 1.0 if h else 0.0, q_e - region * b, v_e, *coef
+        elif status == 3:
+            st[17] = entered_from(int(st[18]), st[19], t + st[9])
+        elif status == 4:
+            raise SolverError(f"more than max_switches = {max_switches} contact switches", {"t": st[20]})
+        else:
+            raise SolverError(
+                "switch sequence makes no progress (grazing that cannot be resolved)",
+                {"t": st[20], "q": st[18] * b, "v": st[19], "region": region, "n_events": int(st[6])},
+            )
+    n_ev = int(st[6])
+    evn = ev[:n_ev]
+    cols = evn[:, 0].tolist(), evn[:, 1].astype(int).tolist(), (evn[:, 2] != 0.0).tolist(), evn[:, 3].tolist()
+    ev_raw = list(zip(*cols, strict=True))
+    return segs[: int(st[7])].copy(), ev_raw
+
+
 # ---------------------------------------------------------------- the solver
 def _event_maker() -> Callable[[list[tuple[float, int, bool, float]]], list[ContactEvent]]:
     """Build :class:`~rattle.result.ContactEvent` objects from ``(t, side, entered, velocity)`` tuples.
@@ -942,6 +1017,7 @@ def solve_pair_exact(
     *,
     max_switches: int = 10_000_000,
     search: str = "auto",
+    accelerate: bool | None = None,
 ) -> Solution:
     """Exact piecewise closed-form response of the rattle SDOF (eq 2.10/2.11).
 
@@ -964,6 +1040,9 @@ def solve_pair_exact(
         ``"auto"`` (default): the fast path for a :class:`~rattle.pair.HarmonicDrive`
         with at most one harmonic (see the module notes), the general certified
         march otherwise; ``"march"``: always the general march (reference, slower).
+    accelerate : bool, optional
+        Run the fast path in the compiled numba kernel when numba is installed
+        (default: the module flag ``ACCELERATE``, true); ``False``: the pure-Python loop.
 
     Returns
     -------
@@ -1049,8 +1128,12 @@ def solve_pair_exact(
 
     if search == "auto" and isinstance(drive, HarmonicDrive) and len(mod.harm) <= 1:
         a_c = r1 * drive.offset + a_drag
-        segs, ev_raw = _loop_fast(mod, t0, t1, region, start, q0, v0, a_c, max_switches, entered_from)
-        arr = np.fromiter(segs, float, len(segs)).reshape(-1, 6)
+        kern = _kernel() if (ACCELERATE if accelerate is None else accelerate) else None
+        if kern is not None:
+            arr, ev_raw = _loop_kernel(kern, mod, t0, t1, region, start, q0, v0, a_c, max_switches, entered_from)
+        else:
+            segs, ev_raw = _loop_fast(mod, t0, t1, region, start, q0, v0, a_c, max_switches, entered_from)
+            arr = np.fromiter(segs, float, len(segs)).reshape(-1, 6)
         return _finish(pair, drive, mod, arr[:, 0], arr[:, 1].astype(int), arr[:, 2:], ev_raw, t1, te, wall0)
 
     # segment store: start time, region, and the closed-form coefficients
