@@ -1,12 +1,12 @@
 """Benchmark: redraw time of the decoupling explorer (speed 1, pair 2) over random slider settings.
 
-Each redraw is the fast path of :mod:`rattle.explorer`: the steady frequency response of the rigid
+Each redraw is the fast path of :mod:`rattle.analysis.explorer`: the steady frequency response of the rigid
 speed-1 baseline at its cruise operating point (driving-gear and flywheel accelerations as pure
 sines), the exact piecewise solution of the pair-2 rattle SDOF for 2 + 6 excitation periods, E1 and
 the impact statistics over the last 6 periods, and the redraw of one reused three-panel Agg figure
-to PNG.  ``compute`` times :func:`rattle.explorer.explore` alone, ``total`` adds the redraw.
+to PNG.  ``compute`` times :func:`rattle.analysis.explorer.explore` alone, ``total`` adds the redraw.
 
-The settings are drawn uniformly over the slider ranges (:data:`rattle.explorer.SLIDERS`: drag
+The settings are drawn uniformly over the slider ranges (:data:`rattle.analysis.explorer.SLIDERS`: drag
 torque, backlash, torque amplitude, excitation frequency, contact damping ratio) with a fixed seed.
 Target: every redraw <= 200 ms on the 2-core machine (shared, so the maximum is noisy).
 
@@ -28,7 +28,8 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from rattle.explorer import ExplorerView, build_explorer, random_settings, time_redraws  # noqa: E402
+from rattle.analysis.explorer import build_explorer, random_settings  # noqa: E402
+from rattle.viz.explorer import ExplorerView, time_redraws  # noqa: E402
 
 TARGET_MS = 200.0
 

@@ -3,7 +3,7 @@
 Model: ``m_e q'' + f_n(q, q') = m_e r_b1 θ1''(t)`` (Zhao 2002, eq 2.10/2.11), the speed-1, pair-2
 unladen pair (I = 1.05e-3 kg·m², r_b = 20.65 / 43.72 mm, k = 2.39e8 N/m, ζ = 0.05, b = 1.25e-4 m,
 no drag) driven by a harmonic driving-gear acceleration at 38.8 rad/s
-(:func:`rattle.pair.thesis_drive`), from rest, over two drive periods.
+(:func:`rattle.models.pair.thesis_drive`), from rest, over two drive periods.
 
 Error of a run = max over its own output times of ``max(|q − q_ex|/b, |q' − q'_ex|/(b ω_n))`` against
 :func:`rattle.solvers.exact.solve_pair_exact` (nondimensional).  Each method is run over a sweep of
@@ -12,7 +12,7 @@ it (best-of-N wall-clock, all in the same run).  SciPy methods use the event-res
 :mod:`rattle.solvers.ode` (region-wise smooth right-hand side, switches located and restarted).
 
 FET variants: cG(k) and the thesis form with elements aligned on the switches
-(:func:`rattle.solvers.fet.solve_pair_fet`), and the thesis algorithm proper (fixed mesh, Newton with
+(:func:`rattle.solvers.fet.solve.solve_pair_fet`), and the thesis algorithm proper (fixed mesh, Newton with
 the backlash load integrated piecewise over sub-intervals).  Targets: aligned FET at least 10× faster
 than Radau at 1e-6; the thesis reported FET about 10 % faster than MATLAB's ode15s (≈ BDF here).
 
@@ -42,9 +42,11 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from rattle.pair import HarmonicDrive, RattlePair, thesis_drive, thesis_pair  # noqa: E402
+from rattle.components.drives import HarmonicDrive  # noqa: E402
+from rattle.models.pair import RattlePair, thesis_drive, thesis_pair  # noqa: E402
 from rattle.solvers.exact import solve_pair_exact  # noqa: E402
-from rattle.solvers.fet import BacklashOscillator, solve_fet, solve_fet_periodic, solve_pair_fet  # noqa: E402
+from rattle.solvers.fet.solve import solve_fet, solve_fet_periodic, solve_pair_fet  # noqa: E402
+from rattle.solvers.fet.systems import BacklashOscillator  # noqa: E402
 from rattle.solvers.ode import solve_pair_ode  # noqa: E402
 
 LEVELS = (1e-4, 1e-6, 1e-8)
@@ -179,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     quick = args.quick
     repeats = 1 if quick else 3
     tic = time.perf_counter()
-    from rattle.fet_symbolic import reference_matrices
+    from rattle.solvers.fet.symbolic import reference_matrices
 
     for k in (1, 2, 3, 4):  # generate the symbolic element matrices once, outside every timing
         reference_matrices(k)

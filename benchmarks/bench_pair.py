@@ -4,7 +4,7 @@ Model: ``m_e q'' + f_n(q, q') = m_e r_b1 θ1''(t)`` (Zhao 2002, eq 2.10/2.11), t
 reconstructed NT350 pair 2 (parameters.md §4.3: I = 1.05e-3 kg·m², r_b = 20.65 /
 43.72 mm, k = 2.39e8 N/m, ζ = 0.05, b = 1.25e-4 m, no drag), driven by
 ``θ1'' = 325 sin(38.8 t)`` rad/s² (rigid-driveline estimate, see
-:data:`rattle.pair.THESIS_DRIVE_AMPLITUDE`), from rest.
+:data:`rattle.models.pair.THESIS_DRIVE_AMPLITUDE`), from rest.
 
 Every solver runs in the same process on the same output grid.  Timing is
 wall-clock, best of N rounds, with the runs *interleaved* (one run of every
@@ -52,7 +52,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from rattle.pair import THESIS_DRIVE_FREQUENCY, thesis_drive, thesis_pair  # noqa: E402
+from rattle.models.pair import THESIS_DRIVE_FREQUENCY, thesis_drive, thesis_pair  # noqa: E402
 from rattle.solvers.exact import solve_pair_exact  # noqa: E402
 from rattle.solvers.ode import default_atol, solve_pair_ode  # noqa: E402
 

@@ -11,20 +11,31 @@ transmissions (U. Maryland); full reference in ``book/references.md``.  Units an
 The names below are the public API; submodules hold the details.
 """
 
-from rattle.baseline import build_baseline, driving_gear_motion, natural_frequencies, simulate_baseline
-from rattle.clutch import ClutchDamper
-from rattle.contact import BacklashContact
+from rattle.analysis.impacts import impact_statistics
+from rattle.analysis.indices import combine_rss, e1, e2, e3, e4
+from rattle.analysis.modes import classify_by_period, classify_rattle_mode
+from rattle.analysis.sensitivity import perturbation_growth
+from rattle.components.clutch import ClutchDamper
+from rattle.components.contact import BacklashContact
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
+from rattle.components.excitation import EngineTorque
+from rattle.components.mesh import MeshStiffness
 from rattle.errors import ParameterError, RattleError, SolverError
-from rattle.excitation import EngineTorque
-from rattle.full import build_full, simulate_decoupled, simulate_four_dof, simulate_full
-from rattle.indices import combine_rss, e1, e2, e3, e4, impact_statistics
-from rattle.mesh import MeshStiffness, pair_mesh_stiffness
-from rattle.modes import classify_by_period, classify_rattle_mode
-from rattle.pair import HarmonicDrive, PiecewiseLinearDrive, RattlePair, solve_pair, thesis_drive, thesis_pair
-from rattle.result import ContactEvent, Solution
-from rattle.solvers.exact import perturbation_growth, solve_pair_exact
-from rattle.solvers.fet import BacklashOscillator, LinearSystem, solve_fet, solve_fet_periodic, solve_pair_fet
-from rattle.transmission import Transmission, load_transmission
+from rattle.models.baseline import build_baseline, natural_frequencies
+from rattle.models.full import build_full
+from rattle.models.pair import RattlePair, thesis_drive, thesis_pair
+from rattle.simulation.baseline import driving_gear_motion, simulate_baseline
+from rattle.simulation.decoupled import simulate_decoupled
+from rattle.simulation.four_dof import simulate_four_dof
+from rattle.simulation.full import simulate_full
+from rattle.solution import ContactEvent, Solution
+from rattle.solvers.exact import solve_pair_exact
+from rattle.solvers.fet.solve import solve_fet, solve_fet_periodic, solve_pair_fet
+from rattle.solvers.fet.systems import BacklashOscillator, LinearSystem
+from rattle.solvers.pair_methods import solve_pair
+from rattle.transmission.load import load_transmission
+from rattle.transmission.mesh_of import pair_mesh_stiffness
+from rattle.transmission.spec import Transmission
 
 __all__ = [
     "BacklashContact",

@@ -55,8 +55,18 @@ Drag torque
 rotation.
 """
 
+
+
+
 #: Contact region labels (see the module docstring).
 DRIVE = 1
+
+
 FREE = 0
+
+
 COAST = -1
+
+
 REGION_NAMES = {DRIVE: "drive", FREE: "free", COAST: "coast"}
+

@@ -11,22 +11,10 @@ Two kinds of failure, two mechanisms:
 Nothing in ``rattle`` returns NaN silently.
 """
 
+
 from __future__ import annotations
 
-import math
-from numbers import Real
 from typing import Any
-
-__all__ = [
-    "ParameterError",
-    "RattleError",
-    "SolverError",
-    "check_choice",
-    "check_nonnegative",
-    "check_positive",
-    "check_range",
-    "check_real",
-]
 
 
 class RattleError(Exception):
@@ -69,56 +57,3 @@ class SolverError(RattleError, RuntimeError):
         self.diagnostics = dict(diagnostics or {})
         super().__init__(message)
 
-
-def check_real(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a finite float or raise :class:`ParameterError`."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise ParameterError(name, value, f"a finite real number{(' [' + unit + ']') if unit else ''}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise ParameterError(name, value, f"a finite real number{(' [' + unit + ']') if unit else ''}")
-    return x
-
-
-def check_positive(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a float if it is finite and > 0, else raise."""
-    x = check_real(name, value, unit)
-    if not x > 0.0:
-        raise ParameterError(name, value, f"> 0{(' ' + unit) if unit else ''}")
-    return x
-
-
-def check_nonnegative(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a float if it is finite and >= 0, else raise."""
-    x = check_real(name, value, unit)
-    if not x >= 0.0:
-        raise ParameterError(name, value, f">= 0{(' ' + unit) if unit else ''}")
-    return x
-
-
-def check_range(
-    name: str,
-    value: Any,
-    lo: float,
-    hi: float,
-    unit: str = "",
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-) -> float:
-    """Return ``value`` as a float if ``lo <= value <= hi`` (bounds optionally open)."""
-    x = check_real(name, value, unit)
-    ok_lo = x > lo if lo_open else x >= lo
-    ok_hi = x < hi if hi_open else x <= hi
-    if not (ok_lo and ok_hi):
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        raise ParameterError(name, value, f"in {left}{lo:g}, {hi:g}{right}{(' ' + unit) if unit else ''}")
-    return x
-
-
-def check_choice(name: str, value: Any, choices: tuple[Any, ...]) -> Any:
-    """Return ``value`` if it is one of ``choices``, else raise."""
-    if value not in choices:
-        raise ParameterError(name, value, "one of " + ", ".join(repr(c) for c in choices))
-    return value

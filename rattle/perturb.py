@@ -18,11 +18,12 @@ given by the entry point (e.g. the half backlash for a relative displacement), s
 is perturbed too.  The regression harness (``tools/regression.py``) runs the notebooks several times
 with different seeds and derives the tolerance of every chaotic quantity from the measured spread.
 
-Entry points that apply it: :func:`rattle.simulate_baseline`, :func:`rattle.full.simulate_full_model`
+Entry points that apply it: :func:`rattle.simulate_baseline`, :func:`rattle.simulation.full.simulate_full_model`
 (and so :func:`rattle.simulate_full`, :func:`rattle.simulate_four_dof`), :func:`rattle.simulate_decoupled`,
 :func:`rattle.solve_pair_exact`, :func:`rattle.solvers.ode.solve_pair_ode`, :func:`rattle.solve_fet`
 and the initial guess of :func:`rattle.solve_fet_periodic`.
 """
+
 
 from __future__ import annotations
 
@@ -36,10 +37,11 @@ from numpy.typing import ArrayLike
 
 from rattle.errors import ParameterError
 
-__all__ = ["ENV_SEED", "ENV_SIZE", "mechanical_scale", "perturb_state", "perturbation_size", "suspended"]
-
 ENV_SIZE = "RATTLE_PERTURB"
+
+
 ENV_SEED = "RATTLE_PERTURB_SEED"
+
 
 #: Largest accepted relative size: a perturbation is a probe of round-off, not a change of the problem.
 MAX_SIZE = 1e-3
@@ -138,3 +140,4 @@ def mechanical_scale(y: ArrayLike, n_positions: int, position_floor: float = 1e-
     s_pos = max(float(np.abs(pos).max()) if pos.size else 0.0, position_floor)
     s_vel = max(float(np.abs(vel).max()) if vel.size else 0.0, velocity_floor)
     return np.concatenate([np.full(pos.size, s_pos), np.full(vel.size, s_vel)])
+

@@ -1,4 +1,4 @@
-"""Baseline laden model: assembly, modes, statics, rigid vs flexible, mesh models, energy (rattle.baseline)."""
+"""Baseline laden model: assembly, modes, statics, rigid vs flexible, mesh models, energy (rattle.models.baseline)."""
 
 from __future__ import annotations
 
@@ -8,19 +8,17 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from rattle.baseline import (
-    _PiecewiseLinear,
+from rattle.errors import ParameterError
+from rattle.models.baseline import (
+    PiecewiseLinearLaw,
     build_baseline,
-    driving_gear_motion,
-    energy_terms,
     modal_analysis,
     natural_frequencies,
-    simulate_baseline,
     static_equilibrium,
 )
-from rattle.errors import ParameterError
-from rattle.result import Solution
-from rattle.transmission import load_transmission, read_transmission_dict, transmission_from_dict
+from rattle.simulation.baseline import driving_gear_motion, energy_terms, simulate_baseline
+from rattle.solution import Solution
+from rattle.transmission.load import load_transmission, read_transmission_dict, transmission_from_dict
 
 DEG = math.pi / 180.0
 OMEGA_EXC = 38.8  # eq 4.12 [rad/s]
@@ -135,7 +133,7 @@ def test_proportional_damping_ratios(model):
 
 def test_clutch_helper_reproduces_the_damper(tr):
     cl = tr.clutch_damper()
-    law = _PiecewiseLinear(cl)
+    law = PiecewiseLinearLaw(cl)
     d = np.linspace(-25 * DEG, 25 * DEG, 2001)
     np.testing.assert_allclose([law.value(x) for x in d], cl.torque(d), rtol=1e-12, atol=1e-12)
     for x in (-20 * DEG, -8 * DEG, 0.01, 12.4 * DEG):

@@ -40,7 +40,7 @@ def test_index_redirects_to_intro(built_book):
 
 
 def test_ledger_lists_every_thesis_item(built_book, book_results):
-    from rattle.ledger import load_items, read_rows
+    from rattle.thesis.ledger import load_items, read_rows
 
     text = (built_book / "book" / "ledger.html").read_text()
     for item in load_items():

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rattle.clutch import ClutchDamper
+from rattle.components.clutch import ClutchDamper
 from rattle.errors import ParameterError
 
 DEG = math.pi / 180.0

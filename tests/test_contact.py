@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from rattle.contact import BacklashContact
+from rattle.components.contact import BacklashContact
 from rattle.errors import ParameterError
 
 K, C, B = 2.0e8, 1.0e3, 1.25e-4

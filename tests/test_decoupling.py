@@ -1,4 +1,4 @@
-"""Decoupled versus full model study (rattle.decoupling): eq 2.19 lumping, Table 2.1 plumbing, hit back."""
+"""Decoupled versus full model study (rattle.thesis.decoupling): eq 2.19 lumping, Table 2.1 plumbing, hit back."""
 
 from __future__ import annotations
 
@@ -7,23 +7,26 @@ import math
 import numpy as np
 import pytest
 
-import rattle.decoupling as dcp
-from rattle.baseline import build_baseline, simulate_baseline
-from rattle.decoupling import (
+import rattle.thesis.decoupling as dcp
+from rattle.errors import ParameterError
+from rattle.models.baseline import build_baseline
+from rattle.simulation.baseline import simulate_baseline
+from rattle.simulation.decoupled import (
     THESIS_PAIRS,
     SampledDrive,
     check_study_pair,
+    harmonic_response,
+    lumped_inertia,
+)
+from rattle.solution import ContactEvent, Solution
+from rattle.thesis.decoupling import (
     compare_speed,
     four_dof_study,
-    harmonic_response,
     hit_back,
-    lumped_inertia,
     peak_force_per_impact_speed,
     table_2_1,
 )
-from rattle.errors import ParameterError
-from rattle.result import ContactEvent, Solution
-from rattle.transmission import load_transmission
+from rattle.transmission.load import load_transmission
 
 
 @pytest.fixture(scope="module")
@@ -187,7 +190,7 @@ def test_sampled_drive():
     d = SampledDrive(t, 300.0 * np.sin(38.8 * t))
     ts = np.array([0.0, 0.0123, 0.1, 0.19999])
     np.testing.assert_allclose(d(ts), 300.0 * np.sin(38.8 * ts), atol=1e-6)
-    f = d._scalar()
+    f = d.scalar()
     np.testing.assert_allclose([f(x) for x in ts], d(ts), rtol=1e-12, atol=1e-9)
     with pytest.raises(ParameterError) as info:
         SampledDrive(t**2, t)

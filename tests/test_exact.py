@@ -21,10 +21,12 @@ from closed_forms import linear_response
 from scipy.integrate import simpson
 
 import rattle.solvers.exact as exact_mod
+from rattle.analysis.sensitivity import perturbation_growth
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.errors import ParameterError, SolverError
-from rattle.pair import HarmonicDrive, PiecewiseLinearDrive, RattlePair, thesis_drive, thesis_pair
+from rattle.models.pair import RattlePair, thesis_drive, thesis_pair
 from rattle.perturb import suspended
-from rattle.solvers.exact import perturbation_growth, solve_pair_exact
+from rattle.solvers.exact import solve_pair_exact
 from rattle.solvers.ode import solve_pair_ode
 
 T_DRIVE = 2 * math.pi / 38.8  # one period of the speed-1 excitation [s]
@@ -368,7 +370,7 @@ def test_events_are_genuine_contact_events() -> None:
     """The fast event construction gives the same frozen objects as the ContactEvent constructor."""
     from dataclasses import FrozenInstanceError
 
-    from rattle.result import ContactEvent
+    from rattle.solution import ContactEvent
 
     sol = solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE))
     rebuilt = [ContactEvent(e.t, e.side, e.entered, e.velocity) for e in sol.events]

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from rattle.components.excitation import EngineTorque
 from rattle.errors import ParameterError
-from rattle.excitation import EngineTorque
 
 
 def test_thesis_values_by_hand():

@@ -1,4 +1,4 @@
-"""Fast explorer of the speed-1, pair-2 rattle pair (rattle.explorer)."""
+"""Fast explorer of the speed-1, pair-2 rattle pair (rattle.analysis.explorer)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from rattle.baseline import simulate_baseline
+from rattle.analysis.explorer import SLIDERS, build_explorer, explore, random_settings
+from rattle.analysis.modes import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
 from rattle.errors import ParameterError
-from rattle.explorer import SLIDERS, ExplorerView, build_explorer, explore, explorer_widget, random_settings
-from rattle.modes import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
+from rattle.simulation.baseline import simulate_baseline
+from rattle.viz.explorer import ExplorerView, explorer_widget
 
 
 @pytest.fixture(scope="module")

@@ -13,21 +13,17 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from rattle.contact import BacklashContact
+from rattle.analysis.convergence import fitted_rate
+from rattle.components.contact import BacklashContact
+from rattle.components.drives import HarmonicDrive
 from rattle.errors import ParameterError, SolverError
-from rattle.fet_symbolic import cg_element_matrices, primal_matrix
-from rattle.pair import HarmonicDrive, RattlePair
+from rattle.models.pair import RattlePair
 from rattle.solvers import fet
 from rattle.solvers.exact import solve_pair_exact
-from rattle.solvers.fet import (
-    FORMS,
-    BacklashOscillator,
-    LinearSystem,
-    element_matrices,
-    fitted_rate,
-    solve_fet,
-    solve_fet_periodic,
-)
+from rattle.solvers.fet import engine as fet_engine
+from rattle.solvers.fet.solve import element_matrices, solve_fet, solve_fet_periodic
+from rattle.solvers.fet.symbolic import cg_element_matrices, primal_matrix
+from rattle.solvers.fet.systems import FORMS, BacklashOscillator, LinearSystem
 
 # ------------------------------------------------------------------ linear SDOF, closed form
 M_, C_, K_ = 1.0, 0.1, 1.0  # ζ = 0.05, ω_n = 1
@@ -400,7 +396,7 @@ def test_global_newton_failure_raises_with_residual_history():
 
 def test_fixed_mesh_newton_failure_raises(monkeypatch):
     _, _, osc = _rattle()
-    monkeypatch.setattr(fet, "_MAX_NEWTON", 1)
+    monkeypatch.setattr(fet_engine, "MAX_NEWTON", 1)
     with pytest.raises(SolverError) as info:
         solve_fet(osc, (0.0, 20.0), [0.0, 0.0], form="cg", order=3, h=0.3, mesh="fixed")
     assert len(info.value.diagnostics["residual_history"]) == 1

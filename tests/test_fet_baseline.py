@@ -9,7 +9,8 @@ At the thesis's operating point the clutch damper stays on its drive stage K1 (w
 import numpy as np
 
 from rattle import build_baseline, load_transmission, simulate_baseline
-from rattle.solvers.fet import LinearSystem, solve_fet
+from rattle.solvers.fet.solve import solve_fet
+from rattle.solvers.fet.systems import LinearSystem
 
 
 def test_fet_linear_baseline_matches_nonlinear_ode():

@@ -1,4 +1,4 @@
-"""Symbolic FET derivation (rattle.fet_symbolic): every identity must simplify to exact zero."""
+"""Symbolic FET derivation (rattle.solvers.fet.symbolic): every identity must simplify to exact zero."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from rattle import fet_symbolic as fs
 from rattle.errors import ParameterError
+from rattle.solvers.fet import symbolic as fs
 
 m, c, k = sp.symbols("m c k", positive=True)
 h = sp.Symbol("h", positive=True)

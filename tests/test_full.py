@@ -1,4 +1,4 @@
-"""Full coupled model with backlash contacts, the 4-DOF model of Fig 2.11 and its decoupled variant (rattle.full)."""
+"""Full coupled model with backlash, the 4-DOF model of Fig 2.11 and its decoupled variant."""
 
 from __future__ import annotations
 
@@ -7,19 +7,16 @@ import itertools
 import numpy as np
 import pytest
 
-from rattle.baseline import build_baseline, simulate_baseline
 from rattle.conventions import COAST, DRIVE, FREE
 from rattle.errors import ParameterError
-from rattle.full import (
-    build_full,
-    full_energy,
-    simulate_decoupled,
-    simulate_four_dof,
-    simulate_full,
-    simulate_full_model,
-)
-from rattle.result import ContactEvent, Solution
-from rattle.transmission import load_transmission, read_transmission_dict, transmission_from_dict
+from rattle.models.baseline import build_baseline
+from rattle.models.full import build_full
+from rattle.simulation.baseline import simulate_baseline
+from rattle.simulation.decoupled import simulate_decoupled
+from rattle.simulation.four_dof import simulate_four_dof
+from rattle.simulation.full import full_energy, simulate_full, simulate_full_model
+from rattle.solution import ContactEvent, Solution
+from rattle.transmission.load import load_transmission, read_transmission_dict, transmission_from_dict
 
 OMEGA_EXC = 38.8
 

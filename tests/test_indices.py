@@ -10,24 +10,22 @@ import math
 import numpy as np
 import pytest
 
-from rattle.errors import ParameterError
-from rattle.indices import (
+from rattle.analysis.impacts import driven_gear_acceleration, driven_gear_velocity, impact_statistics
+from rattle.analysis.indices import (
     combine_rss,
     detect_pulse,
-    driven_gear_acceleration,
-    driven_gear_velocity,
     e1,
     e2,
     e3,
     e4,
     excitation_period,
     forward_difference,
-    impact_statistics,
     mean_square,
     peak_to_peak,
     window_acceleration,
 )
-from rattle.result import ContactEvent, Solution
+from rattle.errors import ParameterError
+from rattle.solution import ContactEvent, Solution
 
 T = 0.2  # excitation period [s]
 W = 2.0 * math.pi / T  # [rad/s]

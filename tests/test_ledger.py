@@ -5,8 +5,8 @@ import json
 import pytest
 
 from rattle.errors import ParameterError
-from rattle.ledger import LedgerRow, load_items, render_page, verdict_claim, verdict_close
-from rattle.report import Report
+from rattle.thesis.ledger import LedgerRow, load_items, render_page, verdict_claim, verdict_close
+from rattle.thesis.report import Report
 
 
 def test_registry_covers_every_figures_md_item():

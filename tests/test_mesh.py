@@ -1,4 +1,4 @@
-"""Cai tooth-pair stiffness, synthesized mesh stiffness and calibration (rattle.mesh)."""
+"""Cai tooth-pair stiffness, synthesized mesh stiffness and calibration (rattle.components.mesh)."""
 
 from __future__ import annotations
 
@@ -7,15 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from rattle.components.mesh import MeshStiffness, cai_coefficient, iso6336_mean_stiffness, tooth_pair_stiffness
 from rattle.errors import ParameterError
-from rattle.mesh import (
-    MeshStiffness,
-    cai_coefficient,
-    iso6336_mean_stiffness,
-    pair_mesh_stiffness,
-    tooth_pair_stiffness,
-)
-from rattle.transmission import load_transmission
+from rattle.transmission.load import load_transmission
+from rattle.transmission.mesh_of import pair_mesh_stiffness
 
 DEG = math.pi / 180.0
 

@@ -7,8 +7,7 @@ per-block variabilities can be worked out in the comments.
 import numpy as np
 import pytest
 
-from rattle.errors import ParameterError
-from rattle.modes import (
+from rattle.analysis.modes import (
     DOUBLE_SIDED,
     IRREGULAR,
     NO_IMPACT,
@@ -18,7 +17,8 @@ from rattle.modes import (
     classify_impacts,
     classify_rattle_mode,
 )
-from rattle.result import ContactEvent, Solution
+from rattle.errors import ParameterError
+from rattle.solution import ContactEvent, Solution
 
 T = 0.16  # excitation period [s]
 D, C = 1, -1

@@ -1,10 +1,10 @@
 """Event-restart SciPy integrators vs the exact piecewise solution and textbook closed forms.
 
 Test horizon for the thesis-like case.  With ``θ1'' = 325 sin(38.8 t)`` rad/s²
-(the rigid-driveline estimate :data:`rattle.pair.THESIS_DRIVE_AMPLITUDE`) the
+(the rigid-driveline estimate :data:`rattle.models.pair.THESIS_DRIVE_AMPLITUDE`) the
 rattle is sensitive to its initial state: an initial error of 1e-12 m grows by
 a factor of about 7 over one drive period, 150 over two and 1e6 over five
-(:func:`rattle.solvers.exact.perturbation_growth`, checked in test_exact.py).
+(:func:`rattle.analysis.sensitivity.perturbation_growth`, checked in test_exact.py).
 Over one period a solver error of order 1e-12 m therefore stays ~1e-11 m, well
 inside the 1e-6·b = 1.25e-10 m agreement required here, while the exact
 solution's own round-off (~1e-18 m) is not amplified beyond 1e-16 m.  Longer
@@ -19,11 +19,13 @@ import numpy as np
 import pytest
 from closed_forms import linear_response
 
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.errors import ParameterError, SolverError
-from rattle.pair import SOLVER_METHODS, HarmonicDrive, PiecewiseLinearDrive, solve_pair, thesis_drive, thesis_pair
+from rattle.models.pair import thesis_drive, thesis_pair
 from rattle.perturb import suspended
 from rattle.solvers.exact import solve_pair_exact
 from rattle.solvers.ode import solve_pair_ode
+from rattle.solvers.pair_methods import SOLVER_METHODS, solve_pair
 
 ALL_SOLVERS = SOLVER_METHODS  # ("exact", "LSODA", "Radau", "BDF", "DOP853", "RK45")
 B = 1.25e-4
@@ -202,7 +204,7 @@ def test_piecewise_linear_drive_restarts_at_knots() -> None:
 
 
 def test_time_varying_stiffness_runs_and_reduces_to_constant() -> None:
-    from rattle.pair import RattlePair
+    from rattle.models.pair import RattlePair
 
     const = thesis_pair()
     tv = RattlePair(

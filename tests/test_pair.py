@@ -7,16 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.errors import ParameterError
-from rattle.pair import (
-    SOLVER_METHODS,
-    HarmonicDrive,
-    PiecewiseLinearDrive,
-    RattlePair,
-    solve_pair,
-    thesis_drive,
-    thesis_pair,
-)
+from rattle.models.pair import RattlePair, thesis_drive, thesis_pair
+from rattle.solvers.pair_methods import SOLVER_METHODS, solve_pair
 
 I2, R1, R2, K, B = 1.05e-3, 20.65e-3, 43.72e-3, 2.39e8, 1.25e-4
 
@@ -106,7 +100,7 @@ def test_harmonic_drive_call_and_scaled() -> None:
     ref = 5.0 + 100 * np.sin(10 * t) + 20 * np.sin(30 * t + 1.0)
     np.testing.assert_allclose(d(t), ref, rtol=1e-14)
     assert isinstance(d(0.1), float)
-    assert d._scalar()(0.37) == pytest.approx(float(d(0.37)), rel=1e-15)
+    assert d.scalar()(0.37) == pytest.approx(float(d(0.37)), rel=1e-15)
     np.testing.assert_allclose(d.scaled(-1.0)(t), -ref, rtol=1e-14)
     assert d.max_frequency == 30.0
     assert d.breakpoints(0, 1).size == 0
@@ -136,7 +130,7 @@ def test_piecewise_linear_drive() -> None:
     assert d(-1.0) == 0.0 and d(1.0) == -500.0  # held outside the knots
     np.testing.assert_array_equal(d.breakpoints(0.0, 0.05), [0.01, 0.03])
     # the polynomial pieces reproduce the interpolant
-    for ta, tb, c0, c1 in d._pieces(-0.01, 0.05):
+    for ta, tb, c0, c1 in d.pieces(-0.01, 0.05):
         for t in np.linspace(ta, tb, 5):
             assert c0 + c1 * (t - ta) == pytest.approx(float(d(t)), abs=1e-9)
     with pytest.raises(ParameterError) as err:

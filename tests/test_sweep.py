@@ -1,12 +1,12 @@
-"""Parameter sweeps (rattle.sweep)."""
+"""Parameter sweeps (rattle.analysis.sweep)."""
 
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from rattle.analysis.explorer import build_explorer, explore
+from rattle.analysis.sweep import sweep
 from rattle.errors import ParameterError, SolverError
-from rattle.explorer import build_explorer, explore
-from rattle.sweep import sweep
 
 
 def test_grid_order_and_values():

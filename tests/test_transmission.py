@@ -10,13 +10,13 @@ from pathlib import Path
 import pytest
 
 from rattle.errors import ParameterError
-from rattle.transmission import (
+from rattle.transmission.load import (
     default_transmission_path,
     load_transmission,
-    pair_geometry,
     read_transmission_dict,
     transmission_from_dict,
 )
+from rattle.transmission.spec import pair_geometry
 
 DEG = math.pi / 180.0
 

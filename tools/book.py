@@ -42,7 +42,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from rattle import ledger  # noqa: E402
+from rattle.thesis import ledger  # noqa: E402
 
 
 def toc_files(repo: Path = REPO) -> list[str]:

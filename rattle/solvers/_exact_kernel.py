@@ -15,6 +15,7 @@ Statuses: 0 done, 1 free march needed, 2 contact march needed, 3 ``entered_from`
 needed, 4 too many switches, 5 stuck, 6 output arrays full.
 """
 
+
 from __future__ import annotations
 
 import cmath
@@ -24,6 +25,8 @@ import numpy as np
 from numba import njit
 
 _EPS = float(np.finfo(float).eps)
+
+
 N_STATE = 21
 
 
@@ -569,3 +572,4 @@ def loop_fast(par, st, segs, ev):  # pragma: no cover - compiled
         region = new
         t, q, v = t_sw, side * b, v_e
         mode = 0
+

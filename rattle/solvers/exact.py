@@ -9,7 +9,7 @@ Governing equation (Zhao 2002, §2.4.2, eq 2.10/2.11 in the sign of :mod:`rattle
          = P_0 + P_1 (t - t_a) + \\sum_j G_j \\sin(\\omega_j t + \\varphi_j),
 
 for a drive that is, piece by piece, linear plus a sum of sines
-(:class:`rattle.pair.HarmonicDrive`, :class:`rattle.pair.PiecewiseLinearDrive`).
+(:class:`rattle.components.drives.HarmonicDrive`, :class:`rattle.components.drives.PiecewiseLinearDrive`).
 In each contact region the equation is linear with constant coefficients, so
 the motion is known in closed form:
 
@@ -39,7 +39,7 @@ iteration converges quadratically from the inside (``h`` shrinks like ``h²``),
 so the root is obtained to round-off without a separate bracketing stage.
 This general march is used for every drive.
 
-Fast path (a :class:`~rattle.pair.HarmonicDrive` with at most one harmonic, the
+Fast path (a :class:`~rattle.components.drives.HarmonicDrive` with at most one harmonic, the
 canonical case).  The whole time loop runs in one Python frame on scalar
 ``math``/``cmath`` arithmetic with per-call constants, and each switch is found
 by *predict, refine, certify*; whenever a certificate fails, that segment is
@@ -74,6 +74,7 @@ Dense output is produced only at the requested ``t_eval`` by one vectorised
 evaluation of the stored segment coefficients.
 """
 
+
 from __future__ import annotations
 
 import cmath
@@ -87,25 +88,24 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from rattle._validate import check_choice, check_t_eval, check_t_span, check_y0
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.conventions import COAST, DRIVE, FREE
-from rattle.errors import ParameterError, SolverError, check_choice, check_positive
-from rattle.pair import (
-    HarmonicDrive,
-    PiecewiseLinearDrive,
-    RattlePair,
-    _check_t_eval,
-    _check_t_span,
-    _check_y0,
-)
+from rattle.errors import ParameterError, SolverError
+from rattle.models.pair import RattlePair
 from rattle.perturb import perturb_state
-from rattle.result import ContactEvent, Solution
-
-__all__ = ["EXACT_DRIVES", "PerturbationGrowth", "perturbation_growth", "solve_pair_exact"]
+from rattle.solution import ContactEvent, Solution
 
 #: Drive types the exact solver understands.
 EXACT_DRIVES = (HarmonicDrive, PiecewiseLinearDrive)
+
+
 _EPS = np.finfo(float).eps
+
+
 _MAX_MARCH = 200_000  # marching steps per segment before giving up
+
+
 #: Switch searches of :func:`solve_pair_exact`: ``"auto"`` (the fast path for a harmonic drive with
 #: at most one harmonic, the general march otherwise) and ``"march"`` (always the general march).
 SEARCHES = ("auto", "march")
@@ -879,6 +879,8 @@ def _loop_fast(
 #: Use the numba kernel of the fast loop (:mod:`rattle.solvers._exact_kernel`) when numba is
 #: installed; ``False`` forces the pure-Python loop (same switches, agreement to round-off).
 ACCELERATE = True
+
+
 _KERNEL: list[Any] = []  # [module or None], filled on first use (numba is imported lazily)
 
 
@@ -952,7 +954,7 @@ def _loop_kernel(
 
 # ---------------------------------------------------------------- the solver
 def _event_maker() -> Callable[[list[tuple[float, int, bool, float]]], list[ContactEvent]]:
-    """Build :class:`~rattle.result.ContactEvent` objects from ``(t, side, entered, velocity)`` tuples.
+    """Build :class:`~rattle.solution.ContactEvent` objects from ``(t, side, entered, velocity)`` tuples.
 
     The frozen-dataclass ``__init__`` costs ~0.6 µs per event (one ``object.__setattr__`` per
     field), a noticeable share of a fast run.  When the class is a plain frozen dataclass with
@@ -1038,7 +1040,7 @@ def solve_pair_exact(
     max_switches : int, optional
         Safety limit on the number of contact switches [-].
     search : {"auto", "march"}, optional
-        ``"auto"`` (default): the fast path for a :class:`~rattle.pair.HarmonicDrive`
+        ``"auto"`` (default): the fast path for a :class:`~rattle.components.drives.HarmonicDrive`
         with at most one harmonic (see the module notes), the general certified
         march otherwise; ``"march"``: always the general march (reference, slower).
     accelerate : bool, optional
@@ -1051,7 +1053,7 @@ def solve_pair_exact(
         ``t`` [s], ``y = (q [m], q' [m/s])``, ``extras["force"]`` contact force [N],
         ``extras["drive"]`` excitation ``u`` [m/s²], ``extras["driving_acceleration"]``
         [rad/s²], ``extras["region"]`` (+1/0/-1), every switch as a
-        :class:`~rattle.result.ContactEvent` (time to a few ulp), and ``stats``
+        :class:`~rattle.solution.ContactEvent` (time to a few ulp), and ``stats``
         (``n_segments``, ``n_switches``, ``wall_time`` [s]).
 
     Raises
@@ -1069,7 +1071,7 @@ def solve_pair_exact(
 
     Examples
     --------
-    >>> from rattle.pair import RattlePair, HarmonicDrive
+    >>> from rattle import RattlePair, HarmonicDrive
     >>> pair = RattlePair(1.05e-3, 20.65e-3, 43.72e-3, stiffness=2.39e8, half_backlash=1.25e-4,
     ...                   damping_ratio=0.05)
     >>> sol = solve_pair_exact(pair, HarmonicDrive([325.0], [38.8]), (0.0, 0.1))
@@ -1078,9 +1080,9 @@ def solve_pair_exact(
     """
     wall0 = time.perf_counter()
     _check_exact_inputs(pair, drive)
-    t0, t1 = _check_t_span(t_span)
-    q0, v0 = _check_y0(y0)
-    te = _check_t_eval(t_eval, t0, t1)
+    t0, t1 = check_t_span(t_span)
+    q0, v0 = check_y0(y0)
+    te = check_t_eval(t_eval, t0, t1)
     if isinstance(max_switches, bool) or not isinstance(max_switches, int) or max_switches < 1:
         raise ParameterError("max_switches", max_switches, "an int >= 1")
     check_choice("search", search, SEARCHES)
@@ -1089,7 +1091,7 @@ def solve_pair_exact(
     q0, v0 = (float(x) for x in perturb_state((q0, v0), pair.state_scale))
     r1 = pair.base_radius_driving
     a_drag = pair.drag_acceleration
-    pieces = drive._pieces(t0, t1)
+    pieces = drive.pieces(t0, t1)
     n_pieces = len(pieces)
 
     def u_at(t: float) -> float:
@@ -1318,82 +1320,3 @@ def _dense(
         v[con] = xv
     return q, v, reg, con, sins
 
-
-# ------------------------------------------------------------- sensitivity
-@dataclass(frozen=True)
-class PerturbationGrowth:
-    """Growth of a tiny initial perturbation along the exact solution.
-
-    Attributes
-    ----------
-    t : ndarray, shape (n,)
-        Sample times [s].
-    growth : ndarray, shape (n,)
-        Running maximum over ``[t0, t]`` of ``|Δq| / δ`` [-] (worst of ``±δ``).
-    delta : float
-        Initial displacement perturbation ``δ`` [m].
-    switches : tuple of int
-        Number of switches of the reference and of the two perturbed runs.
-    """
-
-    t: np.ndarray
-    growth: np.ndarray
-    delta: float
-    switches: tuple[int, int, int]
-
-    def horizon(self, max_growth: float) -> float:
-        """Latest sample time [s] up to which the growth stays <= ``max_growth`` [-]."""
-        bad = np.nonzero(self.growth > max_growth)[0]
-        return float(self.t[-1]) if bad.size == 0 else float(self.t[max(bad[0] - 1, 0)])
-
-
-def perturbation_growth(
-    pair: RattlePair,
-    drive: HarmonicDrive | PiecewiseLinearDrive,
-    t_span: tuple[float, float],
-    y0: tuple[float, float] = (0.0, 0.0),
-    delta: float = 1e-12,
-    n_samples: int = 4001,
-) -> PerturbationGrowth:
-    """Finite-time growth of an initial perturbation ``q0 → q0 ± δ`` (exact solver).
-
-    A growth factor ``G(t)`` means that any error of size ``ε`` committed near
-    ``t0`` (round-off, solver tolerance) may be amplified to ``G(t)·ε`` by time
-    ``t``; trajectories can then be compared point by point only while
-    ``G·ε`` is small against the required accuracy; beyond that only
-    statistics of the response (impact rates, rattle indices) are reproducible.
-
-    Parameters
-    ----------
-    pair : RattlePair
-        The gear pair.
-    drive : HarmonicDrive or PiecewiseLinearDrive
-        Driving-gear acceleration [rad/s²].
-    t_span : (float, float)
-        Time window [s].
-    y0 : (float, float), optional
-        Reference initial state ``(q [m], q' [m/s])``.
-    delta : float, optional
-        Initial displacement perturbation ``δ`` [m], > 0.
-    n_samples : int, optional
-        Number of equally spaced sample times [-].
-
-    Returns
-    -------
-    PerturbationGrowth
-        Times [s], running-maximum growth ``max |Δq|/δ`` [-], ``δ`` [m], switch counts.
-    """
-    delta = check_positive("delta", delta, "m")
-    if isinstance(n_samples, bool) or not isinstance(n_samples, int) or n_samples < 2:
-        raise ParameterError("n_samples", n_samples, "an int >= 2")
-    t0, t1 = _check_t_span(t_span)
-    q0, v0 = _check_y0(y0)
-    tt = np.linspace(t0, t1, n_samples)
-    ref = solve_pair_exact(pair, drive, (t0, t1), (q0, v0), t_eval=tt)
-    worst = np.zeros_like(tt)
-    counts = [ref.n_switches]
-    for sgn in (1.0, -1.0):
-        pert = solve_pair_exact(pair, drive, (t0, t1), (q0 + sgn * delta, v0), t_eval=tt)
-        worst = np.maximum(worst, np.abs(pert.y[:, 0] - ref.y[:, 0]) / delta)
-        counts.append(pert.n_switches)
-    return PerturbationGrowth(tt, np.maximum.accumulate(worst), delta, (counts[0], counts[1], counts[2]))

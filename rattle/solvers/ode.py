@@ -46,6 +46,7 @@ Failure (``status < 0`` from SciPy, or a restart loop that makes no progress)
 raises :class:`rattle.errors.SolverError` with diagnostics.
 """
 
+
 from __future__ import annotations
 
 import math
@@ -58,17 +59,21 @@ from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from rattle._validate import check_choice, check_positive, check_range, check_t_eval, check_t_span, check_y0
+from rattle.components.drives import as_drive
 from rattle.conventions import COAST, DRIVE, FREE
-from rattle.errors import ParameterError, SolverError, check_choice, check_positive, check_range
-from rattle.pair import RattlePair, _check_drive, _check_t_eval, _check_t_span, _check_y0
+from rattle.errors import ParameterError, SolverError
+from rattle.models.pair import RattlePair
 from rattle.perturb import perturb_state
-from rattle.result import ContactEvent, Solution
-
-__all__ = ["ODE_METHODS", "default_atol", "solve_pair_ode"]
+from rattle.solution import ContactEvent, Solution
 
 #: SciPy methods supported by :func:`solve_pair_ode`.
 ODE_METHODS = ("LSODA", "Radau", "BDF", "DOP853", "RK45")
+
+
 _IMPLICIT = ("LSODA", "Radau", "BDF")
+
+
 _EPS = np.finfo(float).eps
 
 
@@ -92,7 +97,7 @@ def default_atol(pair: RattlePair, rtol: float) -> np.ndarray:
 
 
 def _scalar_drive(drive: Callable[[Any], Any]) -> Callable[[float], float]:
-    fast = getattr(drive, "_scalar", None)
+    fast = getattr(drive, "scalar", None)
     if callable(fast):
         return fast()
     return lambda t: float(drive(t))
@@ -135,7 +140,7 @@ def solve_pair_ode(
         The gear pair.
     driving_acceleration : callable
         ``θ1''(t)`` [rad/s²] of the driving gear.  If it has ``breakpoints(t0, t1)``
-        (as :class:`rattle.pair.PiecewiseLinearDrive`), the integration also
+        (as :class:`rattle.components.drives.PiecewiseLinearDrive`), the integration also
         restarts at those kinks; ``max_frequency`` [rad/s] sets the free-flight
         step cap.
     t_span : (float, float)
@@ -183,11 +188,11 @@ def solve_pair_ode(
     wall0 = time.perf_counter()
     if not isinstance(pair, RattlePair):
         raise ParameterError("pair", pair, "a RattlePair")
-    drive = _check_drive(driving_acceleration)
+    drive = as_drive(driving_acceleration)
     check_choice("method", method, ODE_METHODS)
-    t0, t1 = _check_t_span(t_span)
-    q0, v0 = _check_y0(y0)
-    te = _check_t_eval(t_eval, t0, t1)
+    t0, t1 = check_t_span(t_span)
+    q0, v0 = check_y0(y0)
+    te = check_t_eval(t_eval, t0, t1)
     rtol = check_range("rtol", rtol, 1e-13, 1e-2)
     if atol is None:
         atol_arr = default_atol(pair, rtol)
@@ -431,8 +436,8 @@ def solve_pair_ode(
 def _excitation_bound(pair: RattlePair, drive: Callable[[Any], Any], t0: float, t1: float) -> float:
     """Upper bound (or, for a plain callable, a sampled estimate) of ``|u(t)|`` on ``[t0, t1]`` [m/s²]."""
     amps = getattr(drive, "amplitudes", None)
-    if amps is not None and hasattr(drive, "_pieces"):
-        poly = max((max(abs(c0), abs(c0 + c1 * (tb - ta))) for ta, tb, c0, c1 in drive._pieces(t0, t1)), default=0.0)
+    if amps is not None and hasattr(drive, "pieces"):
+        poly = max((max(abs(c0), abs(c0 + c1 * (tb - ta))) for ta, tb, c0, c1 in drive.pieces(t0, t1)), default=0.0)
         acc = poly + float(np.sum(np.abs(amps)))
     else:
         ts = np.linspace(t0, t1, 2001)
@@ -583,3 +588,4 @@ def _solve_naive(
         "wall_time": time.perf_counter() - wall0,
     }
     return Solution(sol.t, y, tuple(evs), solver=method + "-naive", stats=stats, extras=extras)
+

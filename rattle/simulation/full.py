@@ -1,0 +1,363 @@
+"""Simulation of the full coupled model (every unladen pair with its backlash inside the torsional
+model, Zhao 2002, eq 2.12) with located contact switches and restarts."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.integrate import cumulative_trapezoid, solve_ivp
+
+from rattle.conventions import COAST, DRIVE, FREE
+from rattle.errors import ParameterError, SolverError
+from rattle.models.baseline import PiecewiseLinearLaw
+from rattle.models.full import FullDynamics, FullModel, build_full
+from rattle.perturb import mechanical_scale, perturb_state
+from rattle.simulation.baseline import check_output_times, check_solver_args
+from rattle.solution import ContactEvent, Solution
+from rattle.transmission.spec import Transmission
+
+IMPLICIT_METHODS = ("LSODA", "Radau", "BDF")
+
+
+#: Consecutive zero-length segments tolerated before declaring contact chattering.
+MAX_ZERO_SEGMENTS = 50
+
+
+def initial_regime(q: np.ndarray, b: np.ndarray) -> tuple[int, ...]:
+    reg = []
+    for qj, bj in zip(q, b, strict=True):
+        if bj == 0.0:
+            reg.append(DRIVE)  # linear law k q + c q' everywhere: one region, no switches
+        else:
+            reg.append(DRIVE if qj > bj else COAST if qj < -bj else FREE)
+    return tuple(reg)
+
+
+def _event(sys: Any, j: int, sign: float, direction: float):
+    b = float(sys.b[j])
+
+    def ev(t: float, y: np.ndarray) -> float:
+        q, _ = sys.gaps(y)
+        return float(q[j]) - sign * b
+
+    ev.terminal = True  # type: ignore[attr-defined]
+    ev.direction = direction  # type: ignore[attr-defined]
+    return ev
+
+
+def integrate_contacts(
+    sys: Any,
+    y0: np.ndarray,
+    reg0: tuple[int, ...],
+    t0: float,
+    t1: float,
+    t_eval: np.ndarray | None,
+    method: str,
+    rtol: float,
+    atol: Any,
+    max_step: float,
+    max_events: int,
+) -> dict[str, Any]:
+    """Integrate region by region, restarting at every contact switch (located as terminal events)."""
+    t, y, reg = t0, np.asarray(y0, dtype=float), list(reg0)
+    ts: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    regs: list[np.ndarray] = []
+    events: list[ContactEvent] = []
+    ev_pairs: list[int] = []
+    nlu = 0
+    n_seg = 0
+    zero_run = 0
+    first = True
+    while True:
+        evs, meta = [], []
+        for j, r in enumerate(reg):
+            if sys.b[j] == 0.0:
+                continue
+            if r == FREE:
+                evs += [_event(sys, j, +1.0, +1.0), _event(sys, j, -1.0, -1.0)]
+                meta += [(j, DRIVE, True), (j, COAST, True)]
+            elif r == DRIVE:
+                evs.append(_event(sys, j, +1.0, -1.0))
+                meta.append((j, DRIVE, False))
+            else:
+                evs.append(_event(sys, j, -1.0, +1.0))
+                meta.append((j, COAST, False))
+        te = None
+        if t_eval is not None:
+            sel = (t_eval >= t) if first else (t_eval > t)
+            te = t_eval[sel & (t_eval <= t1)]
+        rt = tuple(reg)
+        jac = sys.jac(rt) if method in IMPLICIT_METHODS else None
+        sol = solve_ivp(sys.fun(rt), (t, t1), y, method=method, t_eval=te, events=evs or None, jac=jac,
+                        rtol=rtol, atol=atol, max_step=max_step)
+        n_seg += 1
+        nlu += int(sol.nlu)
+        if sol.status < 0:
+            raise SolverError(f"integration failed after t = {t:.6g} s: {sol.message}",
+                              {"t": t, "regime": rt, "segments": n_seg})
+        if len(sol.t):
+            tt = np.asarray(sol.t, dtype=float)
+            ts.append(tt)
+            ys.append(np.asarray(sol.y, dtype=float).reshape(y.size, -1).T)
+            regs.append(np.tile(np.array(rt, dtype=float), (tt.size, 1)))
+        first = False
+        if sol.status == 0:
+            break
+        # a terminal event: find the earliest one
+        k_best, t_best = -1, math.inf
+        for k, tk in enumerate(sol.t_events):
+            if tk.size and tk[0] < t_best:
+                k_best, t_best = k, float(tk[0])
+        j, side, entered = meta[k_best]
+        y_ev = sol.y_events[k_best][0]
+        _, dq = sys.gaps(y_ev)
+        events.append(ContactEvent(t=t_best, side=side, entered=entered, velocity=float(dq[j])))
+        ev_pairs.append(j)
+        reg[j] = side if entered else FREE
+        zero_run = zero_run + 1 if t_best <= t else 0
+        if zero_run > MAX_ZERO_SEGMENTS:
+            raise SolverError("contact chattering: repeated zero-length segments",
+                              {"t": t_best, "pair_index": j, "n_events": len(events)})
+        if len(events) > max_events:
+            raise SolverError(f"more than max_events = {max_events} contact switches",
+                              {"t": t_best, "n_events": len(events)})
+        t, y = t_best, y_ev
+        if t >= t1:
+            break
+    if t_eval is None:
+        tt = np.concatenate(ts)
+        keep = np.concatenate([[True], np.diff(tt) > 0])
+        return {"t": tt[keep], "y": np.vstack(ys)[keep], "regime": np.vstack(regs)[keep], "events": events,
+                "event_pairs": ev_pairs, "n_segments": n_seg, "nlu": nlu}
+    return {"t": np.concatenate(ts) if ts else np.zeros(0), "y": np.vstack(ys) if ys else np.zeros((0, y.size)),
+            "regime": np.vstack(regs) if regs else np.zeros((0, len(reg))), "events": events,
+            "event_pairs": ev_pairs, "n_segments": n_seg, "nlu": nlu}
+
+
+def check_common(max_step: float, max_events: int) -> None:
+    if isinstance(max_step, bool) or not isinstance(max_step, int | float) or not max_step > 0:
+        raise ParameterError("max_step", max_step, "a real > 0 s (inf allowed)")
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
+        raise ParameterError("max_events", max_events, "an integer >= 1")
+
+
+# ------------------------------------------------------------------------------------------ simulate
+def simulate_full_model(
+    model: FullModel,
+    t_span: tuple[float, float],
+    t_eval: ArrayLike | None = None,
+    method: str = "LSODA",
+    rtol: float = 1e-7,
+    atol: float | None = None,
+    max_step: float = 1e-4,
+    initial: str = "equilibrium",
+    q0: ArrayLike | None = None,
+    y0: ArrayLike | None = None,
+    max_events: int = 1_000_000,
+) -> Solution:
+    """Integrate a :class:`FullModel` with contact events and restarts.
+
+    Parameters
+    ----------
+    model : FullModel
+        From :func:`build_full`.
+    t_span : (float, float)
+        [s].
+    t_eval : array_like, optional
+        Output times [s]; default every solver step (and every switch).
+    method : {"LSODA", "Radau", "BDF", "RK45", "DOP853"}
+        ``solve_ivp`` method; the implicit ones get the analytic Jacobian of the current contact
+        region.  LSODA (default) was fastest here: about 4x Radau, whose per-step overhead dominates
+        with the short steps that contacts force.
+    rtol : float
+        Relative tolerance.
+    atol : float, optional
+        Absolute tolerance; default 1e-10 rad (angles), 1e-8 rad/s (speeds).
+    max_step : float
+        Largest step [s] (bounds missed grazing contacts).
+    initial : {"equilibrium", "rest"}
+        Default initial state (:meth:`FullModel.initial_state`).
+    q0 : float or array_like, optional
+        Initial gaps [m] (default: :meth:`FullModel.static_gap` for ``"equilibrium"``).
+    y0 : array_like, optional
+        Physical initial state ``[theta, psi, theta', psi']`` (overrides ``initial``/``q0``).
+    max_events : int
+        Safety cap on the number of contact switches.
+
+    Returns
+    -------
+    Solution
+        ``y = [theta, psi, theta', psi']`` physical [rad, rad/s]; ``events`` = every contact switch of
+        every pair, time-ordered, with ``stats["event_pairs"]`` the pair id of each; ``extras``:
+        ``alpha`` (accelerations from the EOM) [rad/s²], ``q`` [m], ``dq`` [m/s], ``contact_force`` [N],
+        ``regime`` (+1 drive, 0 free, -1 coast), ``engine_torque``, ``clutch_windup``, ``clutch_torque``,
+        ``mesh_force`` (laden, [N]).
+    """
+    if not isinstance(model, FullModel):
+        raise ParameterError("model", type(model).__name__, "a FullModel from build_full")
+    t0, t1 = check_solver_args(t_span, method, rtol, atol)
+    te = check_output_times(t_eval, t0, t1)
+    check_common(max_step, max_events)
+    sys = FullDynamics(model)
+    base = model.baseline
+    nb, p, N = base.n_dof, sys.p, sys.N
+    if y0 is None:
+        y_phys = model.initial_state(initial, q0)
+    else:
+        y_phys = np.asarray(y0, dtype=float)
+        if y_phys.shape != (2 * (nb + p),) or not np.all(np.isfinite(y_phys)):
+            raise ParameterError("y0", f"array of shape {y_phys.shape}", f"finite, shape ({2 * (nb + p)},)")
+    y_phys = perturb_state(y_phys, mechanical_scale(y_phys, nb + p))
+    x0 = np.concatenate([base.to_coordinates(y_phys[:nb]), y_phys[nb:nb + p]])
+    v0 = np.concatenate([base.to_coordinates(y_phys[nb + p:2 * nb + p]), y_phys[2 * nb + p:]])
+    yx = np.concatenate([x0, v0])
+    q_init, _ = sys.gaps(yx)
+    reg0 = initial_regime(q_init, sys.b)
+    atol_v = np.concatenate([np.full(N, 1e-10), np.full(N, 1e-8)]) if atol is None else atol
+    start = time.perf_counter()
+    out = integrate_contacts(sys, yx, reg0, t0, t1, te, method, rtol, atol_v, max_step, max_events)
+    wall = time.perf_counter() - start
+    return _full_solution(model, sys, out, method, wall)
+
+
+def _full_solution(model: FullModel, sys: FullDynamics, out: dict[str, Any], method: str, wall: float) -> Solution:
+    base = model.baseline
+    T = base.basis
+    m, N = sys.m, sys.N
+    t, y, regime = out["t"], out["y"], out["regime"]
+    x, v = y[:, :N], y[:, N:]
+    acc = sys.accel_many(t, x, v, regime)
+    theta = np.hstack([x[:, :m] @ T.T, x[:, m:]])
+    omega = np.hstack([v[:, :m] @ T.T, v[:, m:]])
+    alpha = np.hstack([acc[:, :m] @ T.T, acc[:, m:]])
+    q, dq = x @ sys.H.T, v @ sys.H.T
+    force = np.zeros_like(q)
+    for j, law in enumerate(model.contacts):
+        for side in (DRIVE, COAST):
+            sel = regime[:, j] == side
+            force[sel, j] = law.stiffness * (q[sel, j] - side * law.half_backlash) + law.damping * dq[sel, j]
+    windup = theta[:, base.engine_dof] - theta[:, base.hub_dof]
+    qm = theta[:, :base.n_dof] @ base.mesh_vector
+    if base.laden.variation is not None:
+        kk = np.asarray(base.laden.variation.at_angle(theta[:, base.laden.dof_driving]), dtype=float)
+    else:
+        kk = np.full(t.shape, base.laden.stiffness)
+    extras = {
+        "alpha": alpha,
+        "q": q,
+        "dq": dq,
+        "contact_force": force,
+        "regime": regime,
+        "engine_torque": base.engine_torque.torque(t),
+        "clutch_windup": windup,
+        "clutch_torque": np.asarray(base.clutch.torque(windup), dtype=float),
+        "mesh_force": kk * qm,
+    }
+    pairs = model.pairs
+    order = np.argsort([e.t for e in out["events"]], kind="stable")
+    events = tuple(out["events"][i] for i in order)
+    ev_pairs = tuple(pairs[out["event_pairs"][i]] for i in order)
+    stats = {"nfev": sys.nfev, "njev": sys.njev, "nlu": out["nlu"], "n_segments": out["n_segments"],
+             "n_events": len(events), "event_pairs": ev_pairs, "wall_time": wall, "pairs": pairs,
+             "dof_names": model.dof_names}
+    return Solution(t=t, y=np.hstack([theta, omega]), events=events, solver=method, stats=stats, extras=extras)
+
+
+def simulate_full(
+    transmission: Transmission,
+    speed: int,
+    pairs: tuple[int, ...] | None = None,
+    t_span: tuple[float, float] = (0.0, 1.0),
+    t_eval: ArrayLike | None = None,
+    shafts: str = "rigid",
+    n_modes: int | None = 3,
+    mesh: str = "constant",
+    **kwargs: Any,
+) -> Solution:
+    """Build and integrate the full coupled model of one speed (see :func:`simulate_full_model`).
+
+    Parameters
+    ----------
+    transmission : Transmission
+        Validated description.
+    speed : int
+        Engaged speed.
+    pairs : tuple of int, optional
+        Unladen pairs with their own DOF (default all).
+    t_span : (float, float)
+        [s].
+    t_eval : array_like, optional
+        Output times [s].
+    shafts, n_modes, mesh
+        As in :func:`build_full`.
+    **kwargs
+        Passed to :func:`simulate_full_model` (``method``, ``rtol``, ``atol``, ``max_step``, ``initial``,
+        ``q0``, ``y0``, ``max_events``).
+
+    Returns
+    -------
+    Solution
+
+    Examples
+    --------
+    >>> from rattle.transmission import load_transmission
+    >>> sol = simulate_full(load_transmission(), 1, pairs=(2,), t_span=(0.0, 0.02))
+    >>> sol.y.shape[1]   # (3 baseline + 1 loose) angles and speeds
+    8
+    """
+    model = build_full(transmission, speed, pairs, shafts, n_modes, mesh)
+    return simulate_full_model(model, t_span, t_eval, **kwargs)
+
+
+def full_energy(model: FullModel, solution: Solution) -> dict[str, np.ndarray]:
+    """Energy bookkeeping of a full-model run (see :func:`rattle.simulation.baseline.energy_terms`).
+
+    Potential energy includes the contact springs ``k (|q| - b)^2 / 2`` while in contact.
+
+    Parameters
+    ----------
+    model : FullModel
+    solution : Solution
+        From :func:`simulate_full_model` on ``model``.
+
+    Returns
+    -------
+    dict of ndarray, shape (n_t,)
+        ``kinetic``, ``potential``, cumulative ``input``, ``load_work``, ``dissipated`` (baseline damping
+        plus contact damping) and ``residual`` [J].
+    """
+    base = model.baseline
+    nb, n = base.n_dof, model.n_dof
+    th, om = solution.y[:, :n], solution.y[:, n:2 * n]
+    M = model.M
+    law = PiecewiseLinearLaw(base.clutch)
+    kin = 0.5 * np.einsum("ti,ij,tj->t", om, M, om)
+    pot = 0.5 * np.einsum("ti,ij,tj->t", th[:, :nb], base.K, th[:, :nb])
+    windup = th[:, base.engine_dof] - th[:, base.hub_dof]
+    pot = pot + np.array([law.energy(float(d)) for d in windup])
+    q, dq, reg = solution.extras["q"], solution.extras["dq"], solution.extras["regime"]
+    p_contact = np.zeros_like(kin)
+    for j, c in enumerate(model.contacts):
+        on = reg[:, j] != FREE
+        pot = pot + np.where(on, 0.5 * c.stiffness * (q[:, j] - reg[:, j] * c.half_backlash) ** 2, 0.0)
+        p_contact = p_contact + np.where(on, c.damping * dq[:, j] ** 2, 0.0)
+    load = np.concatenate([base.load, [-g.drag_torque for g in model.gears]])
+    p_in = base.engine_torque.torque(solution.t) * om[:, base.engine_dof]
+    p_load = om @ load
+    p_diss = np.einsum("ti,ij,tj->t", om[:, :nb], base.C, om[:, :nb]) + p_contact
+    out = {
+        "kinetic": kin,
+        "potential": pot,
+        "input": cumulative_trapezoid(p_in, solution.t, initial=0.0),
+        "load_work": cumulative_trapezoid(p_load, solution.t, initial=0.0),
+        "dissipated": cumulative_trapezoid(p_diss, solution.t, initial=0.0),
+    }
+    e = kin + pot
+    out["residual"] = e - e[0] - out["input"] - out["load_work"] + out["dissipated"]
+    return out
+

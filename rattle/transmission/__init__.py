@@ -1,0 +1,58 @@
+"""The transmission description: a five-speed manual gearbox read from TOML, validated, in SI units.
+
+``spec`` holds the frozen dataclasses (shafts, stations, gear pairs, synchronisers, driveline,
+excitation, damping, mesh, the per-speed roles) and :class:`Transmission`; ``load`` reads and checks a
+file or dict (every key checked, unknown keys refused); ``mesh_of`` builds a pair's mesh stiffness.
+"""
+
+from rattle.transmission.load import (
+    default_transmission_path,
+    load_transmission,
+    read_transmission_dict,
+    transmission_from_dict,
+)
+from rattle.transmission.mesh_of import pair_mesh_stiffness
+from rattle.transmission.spec import (
+    CENTRE_DISTANCE_RTOL,
+    SHAFTS,
+    ClutchSpec,
+    DampingSpec,
+    DrivelineSpec,
+    ExcitationSpec,
+    GearPair,
+    MeshRole,
+    MeshSpec,
+    PairGeometry,
+    Segment,
+    ShaftSpec,
+    SpeedConfig,
+    Station,
+    Synchronizer,
+    Transmission,
+    pair_geometry,
+)
+
+__all__ = [
+    "CENTRE_DISTANCE_RTOL",
+    "SHAFTS",
+    "ClutchSpec",
+    "DampingSpec",
+    "DrivelineSpec",
+    "ExcitationSpec",
+    "GearPair",
+    "MeshRole",
+    "MeshSpec",
+    "PairGeometry",
+    "Segment",
+    "ShaftSpec",
+    "SpeedConfig",
+    "Station",
+    "Synchronizer",
+    "Transmission",
+    "default_transmission_path",
+    "load_transmission",
+    "pair_geometry",
+    "pair_mesh_stiffness",
+    "read_transmission_dict",
+    "transmission_from_dict",
+]
