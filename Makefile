@@ -4,7 +4,7 @@ VENV    := .venv
 VPY     := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: book book-ci test lint baselines bench env clean
+.PHONY: book book-ci test lint baselines bench env clean lab app
 
 # (re)create the virtual environment when missing or when the pins change
 $(STAMP): environment.txt pyproject.toml
@@ -44,6 +44,21 @@ baselines: book-ci
 	    --perturb 1e-12 --seed $$s || exit 1; done
 	$(VPY) tools/regression.py update --results _build/ci/_build/results \
 	    --perturbed $(foreach s,$(SEEDS),_build/perturbed/seed$(s))
+
+## lab: JupyterLab from the pinned environment, widgets live; notebook outputs are stripped on commit
+## (nbstripout installed as this clone's git filter)
+LAB_PORT ?= 8888
+ROOT_FLAG := $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
+lab: $(STAMP)
+	$(VPY) -m nbstripout --install
+	$(VENV)/bin/jupyter lab --no-browser --ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) $(ROOT_FLAG) \
+	    notebooks/ app/rattle_explorer.ipynb
+
+## app: the rattle explorer dashboard (Voilà) at http://127.0.0.1:$(APP_PORT)/ ; Ctrl-C stops it
+APP_PORT ?= 8866
+app: $(STAMP)
+	@echo "[app] serving the rattle explorer at http://127.0.0.1:$(APP_PORT)/  (Ctrl-C stops it)"
+	env -u MPLBACKEND $(VENV)/bin/voila app/rattle_explorer.ipynb --port=$(APP_PORT) --no-browser --Voila.ip=127.0.0.1
 
 ## bench: ratio benchmarks against SciPy (see benchmarks/README.md)
 bench: $(STAMP)

@@ -11,6 +11,7 @@ transmissions (U. Maryland); full reference in ``book/references.md``.  Units an
 The names below are the public API; submodules hold the details.
 """
 
+from rattle._version import __version__
 from rattle.analysis.impacts import impact_statistics
 from rattle.analysis.indices import combine_rss, e1, e2, e3, e4
 from rattle.analysis.modes import classify_by_period, classify_rattle_mode
@@ -53,6 +54,7 @@ __all__ = [
     "Solution",
     "SolverError",
     "Transmission",
+    "__version__",
     "build_baseline",
     "build_full",
     "classify_by_period",
@@ -80,4 +82,3 @@ __all__ = [
     "thesis_drive",
     "thesis_pair",
 ]
-__version__ = "0.1.0"

@@ -39,9 +39,12 @@ MIN_INK_FRACTION = 0.002  # share of pixels far from the background colour: one 
 SCHEME_RE = re.compile(r"^[a-zA-Z][a-zA-Z0-9+.-]*:")
 # console messages that are JavaScript errors of the page
 JS_ERROR_RE = re.compile(r"Uncaught|blocked by CORS policy|Refused to (load|execute)|ChunkLoadError")
-# ... except these known, harmless ones: sphinx-book-theme 1.3 + sphinx-thebe emit the thebe config
-# script twice on every page ("const THEBE_JS_URL" redeclared); thebe is not used by the book.
-KNOWN_JS_ERRORS = (re.compile(r"Identifier 'THEBE_JS_URL' has already been declared"),)
+# ... except these known, harmless ones (none: the thebe config script that sphinx-thebe used to declare
+# twice per page is deduplicated by tools/sphinx_page_assets.py)
+KNOWN_JS_ERRORS: tuple[re.Pattern[str], ...] = ()
+# a Markdown table's separator row (| --- | :--: |): in the rendered text it means a table was not rendered
+TABLE_SEPARATOR_RE = re.compile(r"^\s*\|?\s*:?-{3,}:?\s*(\|\s*:?-{3,}:?\s*)+\|?\s*$", re.M)
+RAW_TABLE_TEXT_RE = re.compile(r"\|\s*:?-{3,}:?\s*\|")
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
@@ -418,3 +421,38 @@ def test_widgets_are_rendered(page: Page):
     # (".jupyter-widgets-disconnected" is normal: a static page has no kernel)
     errors = dom.select(".jupyter-widgets-error-widget")
     assert not errors, f"{len(errors)} widgets rendered as ErrorWidgetView: {[e.get_text()[:120] for e in errors]}"
+
+
+def emitted_tables(stage: Path, docname: str) -> int:
+    """Markdown tables the staged page emits: in markdown text, and in a notebook's Markdown outputs."""
+    import json
+
+    for suffix in (".md", ".ipynb"):
+        src = stage / f"{docname}{suffix}"
+        if src.is_file():
+            break
+    else:
+        return 0
+    if src.suffix == ".md":
+        return len(TABLE_SEPARATOR_RE.findall(_CODE_RE.sub(" ", src.read_text(encoding="utf-8"))))
+    n = 0
+    for cell in json.loads(src.read_text(encoding="utf-8")).get("cells", []):
+        if cell.get("cell_type") == "markdown":
+            n += len(TABLE_SEPARATOR_RE.findall(_CODE_RE.sub(" ", "".join(cell.get("source", "")))))
+        for out in cell.get("outputs", []) or []:
+            md = (out.get("data") or {}).get("text/markdown")
+            if md:
+                n += len(TABLE_SEPARATOR_RE.findall("".join(md) if isinstance(md, list) else md))
+    return n
+
+
+@_params()
+def test_tables_are_rendered(page: Page, built_book):
+    """Every Markdown table the page emits is an HTML table; no raw `| --- |` text is left."""
+    stage = Path(built_book).parent / "stage"
+    main = page.main(page.dom)
+    n_html = len(main.select("table"))
+    n_src = emitted_tables(stage, page.docname)
+    assert n_html >= n_src, f"{page.docname}: {n_src} Markdown tables emitted, {n_html} <table> elements rendered"
+    raw = RAW_TABLE_TEXT_RE.findall(_visible_text(main))
+    assert not raw, f"{page.docname}: raw table markup in the rendered text: {raw[:3]}"

@@ -11,6 +11,7 @@ Layer order, lowest first (a module may import only from its own layer or lower 
     analysis     indices, impacts, modes, sweep, explorer, ...       what the results mean
     viz          figure functions                                    matplotlib lives here and above
     thesis       the reproduction: studies, ledger, chapter helpers  the core never imports it
+    cli          the command line (python -m rattle)                 the package's own application
 
 ``rattle/__init__.py`` (the public API) may import anything.  The test reads the source with ``ast``: it
 fails on an import against the order, on an import cycle between modules, and on a private name (leading
@@ -28,7 +29,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "rattle"
 
 #: (layer, module prefixes relative to ``rattle.``), lowest first.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("base", ("conventions", "errors", "_validate", "perturb", "solution")),
+    ("base", ("_version", "conventions", "errors", "_validate", "perturb", "solution")),
     ("components", ("components",)),
     ("transmission", ("transmission",)),
     ("models", ("models",)),
@@ -37,6 +38,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("analysis", ("analysis",)),
     ("viz", ("viz",)),
     ("thesis", ("thesis",)),
+    ("cli", ("cli", "__main__")),
 ]
 
 

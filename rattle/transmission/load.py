@@ -274,6 +274,7 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> T
         mean_torque=ex.real("mean_torque", "N·m"),
         amplitudes=amps, frequencies=freqs, phases=phases,
         mean_engine_speed=ex.real("mean_engine_speed", "rad/s", lo=0.0),
+        firing_order=ex.real("firing_order", "-", lo=0.0, lo_open=True, hi=24.0, default=2.0),
     )
     ex.done()
 

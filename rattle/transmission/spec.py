@@ -412,6 +412,9 @@ class ExcitationSpec:
         [N·m], [rad/s], [rad].
     mean_engine_speed : float
         Mean crank speed ``Omega_0`` [rad/s] (initial cruise speed; sets the mesh period ``t_z``).
+    firing_order : float
+        Excitation order of the engine: firing pulses per crank revolution [-] (2 for a four-stroke
+        in-line four, the default); the firing frequency is ``firing_order`` times the crank speed.
     """
 
     mean_torque: float
@@ -419,6 +422,15 @@ class ExcitationSpec:
     frequencies: tuple[float, ...]
     phases: tuple[float, ...]
     mean_engine_speed: float
+    firing_order: float = 2.0
+
+    def firing_frequency(self, crank_speed_rpm: float) -> float:
+        """Firing (excitation) frequency [rad/s] at a crank speed [rpm]: ``order · 2π · rpm / 60``."""
+        return self.firing_order * 2.0 * math.pi * float(crank_speed_rpm) / 60.0
+
+    def crank_speed_rpm(self, frequency: float) -> float:
+        """Crank speed [rpm] whose firing frequency is ``frequency`` [rad/s]."""
+        return 60.0 * float(frequency) / (2.0 * math.pi * self.firing_order)
 
     def engine_torque(self) -> Any:
         """The excitation as a :class:`rattle.components.excitation.EngineTorque`."""
