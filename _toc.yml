@@ -4,6 +4,7 @@ parts:
   - caption: Reading and running the book
     chapters:
       - file: book/conventions
+      - file: book/parameters
   - caption: "Chapter 2: modelling the powertrain"
     chapters:
       - file: notebooks/ch2_excitation_and_clutch

@@ -72,3 +72,21 @@ def test_notebooks_tracked_by_git_are_in_toc():
     tracked = subprocess.run(["git", "ls-files", "*.ipynb"], cwd=REPO, capture_output=True, text=True).stdout.split()
     in_toc = {f"{n}.ipynb" for n in toc_notebooks()}
     assert set(tracked) <= in_toc, f"notebooks outside _toc.yml: {set(tracked) - in_toc}"
+
+
+def test_ledger_links_reach_the_chapter_sections(built_book):
+    """Every ledger row links to the labelled section of the chapter that computes it (``zhao-...`` ids)."""
+    ledger = built_book / "book" / "ledger.html"
+    links = re.findall(r'href="([^"#]+)#(zhao-[\w-]+)"', ledger.read_text())
+    assert links, "the ledger page has no links to chapter sections"
+    for page, anchor in links:
+        target = (ledger.parent / page).resolve()
+        assert target.exists(), f"{page} missing"
+        assert f'id="{anchor}"' in target.read_text(), f"{page} has no element with id {anchor}"
+
+
+def test_parameter_page_is_built(built_book):
+    text = (built_book / "book" / "parameters.html").read_text()
+    for section in ("engine-excitation", "clutch-damper", "shafts-and-stations", "gear-pairs-and-meshes",
+                    "synchronisers", "driveline-and-vehicle", "damping"):
+        assert f'id="{section}"' in text, f"parameters page lacks section {section}"

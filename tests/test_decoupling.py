@@ -1,4 +1,5 @@
-"""Decoupled versus full model study (rattle.thesis.decoupling): eq 2.19 lumping, Table 2.1 plumbing, hit back."""
+"""Decoupled versus full model: the pipeline (rattle.simulation.decoupled) and the study (rattle.thesis.decoupling):
+eq 2.19 lumping, Table 2.1 plumbing, hit back, SDOF methods and drives of the one decoupled pipeline."""
 
 from __future__ import annotations
 
@@ -8,21 +9,25 @@ import numpy as np
 import pytest
 
 import rattle.thesis.decoupling as dcp
+from rattle.components.drives import PiecewiseLinearDrive
 from rattle.errors import ParameterError
 from rattle.models.baseline import build_baseline
+from rattle.models.full import build_full
 from rattle.simulation.baseline import simulate_baseline
 from rattle.simulation.decoupled import (
     THESIS_PAIRS,
-    SampledDrive,
     check_study_pair,
-    harmonic_response,
-    lumped_inertia,
+    decoupled_baseline,
+    simulate_decoupled,
+    solve_decoupled,
 )
+from rattle.simulation.drives import SampledDrive, harmonic_response
 from rattle.solution import ContactEvent, Solution
 from rattle.thesis.decoupling import (
     compare_speed,
     four_dof_study,
     hit_back,
+    lumped_inertia,
     peak_force_per_impact_speed,
     table_2_1,
 )
@@ -203,3 +208,110 @@ def test_four_dof_study_short(tr):
     assert st.hit_back.max_theta_diff < 1e-4  # angles alike (Figs 2.13/2.14)
     assert st.hit_back.max_alpha_diff > st.hit_back.max_alpha_dec  # impacts jolt the light input shaft
     assert st.gear.pair == 2 and st.gear.rb_driving == pytest.approx(st.inertia.ratio * st.gear.rb_driven)
+
+
+# ------------------------------------------------------------------------------ the one decoupled pipeline
+@pytest.fixture(scope="module")
+def sampled_stage(tr):
+    """Stage 1, sampled: the lumped speed-1 baseline over 0.3 s, EOM acceleration every 1e-4 s."""
+    return decoupled_baseline(build_baseline(tr, 1), (0.0, 0.3), "sampled")
+
+
+def test_pipeline_exact_and_lsoda_agree_over_the_first_impacts(sampled_stage):
+    """One sampled drive, two SDOF methods: the first impacts (an insensitive horizon) coincide.
+
+    With the same piecewise-linear samples both solve the same SDOF, so the gap is LSODA's error: at its
+    default tolerance (rtol 1e-8, atol 1e-8 (b, b w_n)) below 1e-5 s in time and 2e-4 in impact speed over
+    the first four impacts (measured 2e-6 s, 6e-5), and a hundred times smaller at rtol 1e-10.  The
+    ODE default, a cubic spline of the same samples, differs from them by ~1e-6 relative only.
+    """
+    exact = solve_decoupled(sampled_stage, pairs=(2, 3), method="exact")
+    assert all(isinstance(p.drive, PiecewiseLinearDrive) and p.solution.solver == "exact" for p in exact.pairs)
+    runs = [(solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA", interpolation="linear"), 1e-5, 2e-4),
+            (solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA", interpolation="linear", rtol=1e-10),
+             1e-7, 2e-6),
+            (solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA"), 1e-5, 2e-4)]
+    assert isinstance(runs[-1][0][2].drive, SampledDrive)
+    for ode, tol_t, tol_v in runs:
+        assert ode.pair_ids == exact.pair_ids == (2, 3)
+        for p in (2, 3):
+            ex, od = exact[p].solution.impacts[:4], ode[p].solution.impacts[:4]
+            assert len(ex) == len(od) == 4
+            for a, b in zip(ex, od, strict=True):
+                assert a.side == b.side
+                assert abs(a.t - b.t) < tol_t
+                assert abs(a.velocity - b.velocity) < tol_v * abs(a.velocity)
+
+
+def test_sampled_and_harmonic_drives_agree_for_the_linear_baseline(tr):
+    """Started on its steady cycle, the linear rigid baseline is its frequency response: same drive, same rattle.
+
+    The clutch stays in one stage at the cruise point, so the harmonic response is exact; the sampled
+    drive differs from it by Radau's error (rtol 1e-8) and the piecewise-linear interpolation of the 1e-4 s
+    samples, ``(h omega)^2 / 8 = 1.9e-6`` of the amplitude.  The SDOFs driven by the two then part by less
+    than 1e-6 s and 1e-5 in impact speed over the first four impacts (measured 6e-8 s, 2e-6).
+    """
+    base = build_baseline(tr, 1)
+    hs = decoupled_baseline(base, (0.0, 0.3), "harmonic")
+    assert hs.response.linear and hs.solution is None
+    ss = decoupled_baseline(base, (0.0, 0.3), "sampled", y0=hs.response.steady_state(0.0))
+    t = np.linspace(0.0, 0.3, 3001)
+    for g in base.drivers:
+        amp = hs.acceleration_drive(g.pair).amplitudes[0]
+        ms, mh = ss.motion(g.pair), hs.motion(g.pair)
+        assert np.max(np.abs(ms.acceleration(t) - mh.acceleration(t))) < 1e-6 * amp
+        assert np.max(np.abs(ss.acceleration_drive(g.pair)(t) - hs.acceleration_drive(g.pair)(t))) < 4e-6 * amp
+        assert np.max(np.abs(ms.velocity(t) - mh.velocity(t))) < 1e-6
+        assert np.max(np.abs(ms.angle(t) - mh.angle(t))) < 1e-7
+    rs, rh = solve_decoupled(ss, pairs=(2, 3)), solve_decoupled(hs, pairs=(2, 3))
+    for p in (2, 3):
+        ex, hx = rs[p].solution.impacts[:4], rh[p].solution.impacts[:4]
+        assert len(ex) == len(hx) == 4
+        for a, b in zip(ex, hx, strict=True):
+            assert a.side == b.side and abs(a.t - b.t) < 1e-6 and abs(a.velocity - b.velocity) < 1e-5 * abs(a.velocity)
+
+
+def test_simulate_decoupled_is_the_pipeline_laid_out(tr):
+    """Its loose-gear columns are the pipeline's SDOF (exact method here) through q = r_b,d theta_d - r_b,g psi."""
+    te = np.linspace(0.0, 0.05, 501)
+    sol = simulate_decoupled(tr, 1, (2, 3), (0.0, 0.05), te, method="exact", sample_dt=1e-4)
+    stage = decoupled_baseline(build_baseline(tr, 1), (0.0, 0.05), "sampled", sample_dt=1e-4, t_eval=te, rtol=1e-7)
+    gaps = build_full(tr, 1, (2, 3)).static_gap()
+    for j, p in enumerate((2, 3)):
+        pr = stage.solve_pair(p, "exact", (float(gaps[j]), 0.0), te)
+        g = pr.gear
+        np.testing.assert_array_equal(sol.extras["q"][:, j], pr.solution.y[:, 0])
+        np.testing.assert_array_equal(sol.extras["contact_force"][:, j], pr.force)
+        psi = (g.rb_driving * sol.y[:, g.dof] - pr.solution.y[:, 0]) / g.rb_driven
+        np.testing.assert_allclose(sol.y[:, 3 + j], psi, rtol=1e-14, atol=0)
+    assert sol.stats["event_pairs"] and set(sol.stats["event_pairs"]) <= {2, 3}
+
+
+def test_decoupled_module_has_no_ode_loop_of_its_own():
+    """The SDOFs go through solve_pair: nothing of the full model's integration loop is imported."""
+    import ast
+    from pathlib import Path
+
+    import rattle.simulation.decoupled as mod
+
+    tree = ast.parse(Path(mod.__file__).read_text())
+    modules = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert "rattle.simulation.full" not in modules and "scipy.integrate" not in modules
+    assert not hasattr(dcp, "DECOUPLED_SOLVERS")
+
+
+def test_pipeline_bad_inputs(tr, sampled_stage):
+    base = build_baseline(tr, 1)
+    for call, name in (
+        (lambda: decoupled_baseline(base, (0.0, 0.1), "spline"), "drive"),
+        (lambda: decoupled_baseline(base, (0.0, 0.1), sample_dt=0.0), "sample_dt"),
+        (lambda: sampled_stage.solve_pair(2, "Euler"), "method"),
+        (lambda: sampled_stage.solve_pair(2, interpolation="quintic"), "interpolation"),
+        (lambda: sampled_stage.solve_pair(1), "pair"),
+        (lambda: solve_decoupled(base), "t_span"),
+        (lambda: solve_decoupled(sampled_stage, drive="harmonic"), "drive"),
+        (lambda: solve_decoupled(sampled_stage, pairs=(2, 2)), "pairs"),
+    ):
+        with pytest.raises(ParameterError) as info:
+            call()
+        assert info.value.name == name

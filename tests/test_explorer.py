@@ -8,9 +8,12 @@ import numpy as np
 import pytest
 
 from rattle.analysis.explorer import SLIDERS, build_explorer, explore, random_settings
+from rattle.analysis.impacts import driven_gear_acceleration, impact_statistics
 from rattle.analysis.modes import DOUBLE_SIDED, NO_IMPACT, SINGLE_SIDED
 from rattle.errors import ParameterError
+from rattle.models.pair import RattlePair
 from rattle.simulation.baseline import simulate_baseline
+from rattle.simulation.decoupled import decoupled_baseline, solve_decoupled
 from rattle.viz.explorer import ExplorerView, explorer_widget
 
 
@@ -134,3 +137,34 @@ def test_widget_redraws_on_slider_change(model):
     assert box.last is not first and box.last.params["drag_torque"] == pytest.approx(0.05)
     assert box.children[1].value[:4] == b"\x89PNG"
     assert math.isfinite(box.last.e1)
+
+
+def test_explore_is_the_pipelines_harmonic_route(model, default):
+    """``explore`` is the decoupled pipeline's harmonic drive + exact SDOF, sample for sample.
+
+    At the default setting it is :func:`solve_decoupled` with the harmonic drive and nothing changed; at
+    any other it is stage 1 with that engine harmonic and stage 2 with that rattle pair.  The impact
+    counts are :func:`impact_statistics` of the same events over the window.
+    """
+    p = model.pair
+    r = solve_decoupled(model.baseline, (0.0, float(default.t[-1])), (p,), "harmonic", "exact",
+                        t_eval=default.t)[p]
+    np.testing.assert_array_equal(default.q, r.solution.y[:, 0])
+    np.testing.assert_array_equal(default.dq, r.solution.y[:, 1])
+    np.testing.assert_array_equal(default.force, r.force)
+    np.testing.assert_array_equal(default.alpha_driving, r.solution.extras["driving_acceleration"])
+    kw = {"drag_torque": 0.02, "backlash": 1.0e-4, "amplitude": 30.0, "frequency": 50.0, "damping_ratio": 0.1}
+    res = explore(model, **kw, settle_periods=1, n_periods=2, samples_per_period=1024)
+    stage = decoupled_baseline(model.baseline, (0.0, float(res.t[-1])), "harmonic", amplitudes=[30.0],
+                               frequencies=[50.0], phases=[0.0])
+    d = model.driver
+    rp = RattlePair(d.driven_inertia, d.rb_driving, d.rb_driven, d.stiffness, 1.0e-4, damping_ratio=0.1,
+                    drag_torque=0.02)
+    r2 = stage.solve_pair(p, "exact", (0.0, 0.0), res.t, rattle_pair=rp)
+    np.testing.assert_array_equal(res.q, r2.solution.y[:, 0])
+    _, a_g = driven_gear_acceleration(r2.solution, r2.solution.extras["driving_acceleration"],
+                                      r_driving=d.rb_driving, r_driven=d.rb_driven, q_ddot=r2.relative_acceleration)
+    np.testing.assert_array_equal(res.alpha_driven, a_g)
+    st = impact_statistics(r2.solution, t_span=(float(res.t[0]), float(res.t[-1])))
+    assert (res.n_drive, res.n_coast, res.impacts_per_period) == (st.drive.n, st.coast.n, st.n_impacts / 2)
+    assert res.pipeline.rattle_pair == rp and res.pipeline.solution.solver == "exact"

@@ -16,7 +16,7 @@ def test_grid_order_and_values():
     assert all(r.status == "ok" and r.message == "" for r in rows)
 
 
-def test_failed_point_becomes_a_row_and_bugs_propagate():
+def test_failed_point_becomes_a_row_and_bugs_stay_visible():
     def fn(x):
         if x < 0:
             raise SolverError("did not converge")
@@ -24,11 +24,36 @@ def test_failed_point_becomes_a_row_and_bugs_propagate():
             raise ZeroDivisionError("bug")
         return x
 
-    rows = sweep(fn, {"x": [1, -1, 2]}, lambda r: {"x": r})
-    assert [r.status for r in rows] == ["ok", "failed", "ok"]
+    rows = sweep(fn, {"x": [1, -1, 2, 99, 3]}, lambda r: {"x": r})
+    assert [r.status for r in rows] == ["ok", "failed", "ok", "failed", "ok"]
     assert "SolverError: did not converge" in rows[1].message and rows[1].values == {}
-    with pytest.raises(ZeroDivisionError):
-        sweep(fn, {"x": [99]}, lambda r: {"x": r})
+    # a bug (not a RattleError) of one point is a failed row marked "unexpected"; no finished row is lost
+    assert rows[3].message == "unexpected ZeroDivisionError: bug" and rows[4].values == {"x": 3}
+
+
+def test_time_limit_turns_a_hanging_point_into_a_failed_row():
+    import time
+
+    def fn(x):
+        if x == 2:
+            time.sleep(60)
+        return x
+
+    t0 = time.perf_counter()
+    rows = sweep(fn, {"x": [1, 2, 3]}, lambda r: {"x": r}, time_limit=1.0)
+    assert time.perf_counter() - t0 < 20
+    assert [r.status for r in rows] == ["ok", "failed", "ok"] and "TimeoutError" in rows[1].message
+    assert rows[2].values == {"x": 3}
+
+
+@pytest.mark.parametrize(("grid", "fixed", "name"), [
+    ({"x": 1.0}, None, "grid['x']"), ({"x": "1e-4"}, None, "grid['x']"), ({"x": []}, None, "grid['x']"),
+    ({"x": [1, 2]}, {"x": 3}, "grid"), ({}, None, "grid"),
+])
+def test_grid_is_validated(grid, fixed, name):
+    with pytest.raises(ParameterError) as info:
+        sweep(lambda x: x, grid, lambda v: {"v": v}, fixed=fixed)
+    assert info.value.name == name
 
 
 def test_executor_gives_the_same_rows():

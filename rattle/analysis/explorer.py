@@ -2,18 +2,21 @@ r"""Fast interactive explorer of one rattle pair driven by the decoupled baselin
 
 Fast path (a few tens of milliseconds per parameter set):
 
-1. the rigid baseline of the speed, linearised at its cruise operating point, answers the engine
-   harmonic :math:`\tau_a\sin\omega t` with its steady frequency response
+1. the decoupled pipeline's harmonic drive (:func:`rattle.simulation.decoupled.decoupled_baseline`,
+   ``"harmonic"``): the rigid baseline of the speed, linearised at its cruise operating point, answers
+   the engine harmonic :math:`\tau_a\sin\omega t` with its steady frequency response
    (:func:`rattle.simulation.decoupled.harmonic_response`), which gives the driving-gear and flywheel
    accelerations as pure sines — exact while the clutch stays in one stage
    (``ExplorerResult.linear``);
-2. the rattle SDOF of the pair (eq 2.10/2.11) with the chosen drag torque, backlash and contact
-   damping is solved by the exact piecewise solver (:func:`rattle.solvers.exact.solve_pair_exact`)
-   for ``settle_periods + n_periods`` excitation periods from a centred start;
-3. the driven-gear acceleration :math:`\ddot\theta_g = (r_{b,d}\ddot\theta_d - \ddot q)/r_{b,g}`,
-   with :math:`\ddot q = u - f_n/m_e` from the equations of motion, is sampled on a uniform grid over
-   the last ``n_periods`` periods, and :math:`E_1` (:func:`rattle.analysis.indices.e1`, ``"uniform"``,
-   accelerations) and the impact statistics and mode are computed there.
+2. the pipeline's stage 2 (:meth:`rattle.simulation.decoupled.DecoupledBaseline.solve_pair`, exact
+   method): the rattle SDOF of the pair (eq 2.10/2.11) with the chosen drag torque, backlash and
+   contact damping, solved by the exact piecewise solver for ``settle_periods + n_periods``
+   excitation periods from a centred start;
+3. the driven-gear acceleration :math:`\ddot\theta_g = (r_{b,d}\ddot\theta_d - \ddot q)/r_{b,g}`
+   (:func:`rattle.analysis.impacts.driven_gear_acceleration`), with :math:`\ddot q = u - f_n/m_e` from
+   the equations of motion, is sampled on a uniform grid over the last ``n_periods`` periods, and
+   :math:`E_1` (:func:`rattle.analysis.indices.e1`, ``"uniform"``, accelerations), the impact
+   statistics (:func:`rattle.analysis.impacts.impact_statistics`) and the mode are computed there.
 
 :class:`ExplorerView` draws the result on one reused Agg figure (lines updated in place, long
 lines thinned to a min/max envelope that keeps every impact spike) and returns PNG bytes;
@@ -29,14 +32,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rattle._validate import check_nonnegative, check_positive, check_range
+from rattle._validate import MAX_SAMPLES, check_count, check_int, check_nonnegative, check_positive, check_range
+from rattle.analysis.impacts import driven_gear_acceleration, impact_statistics
 from rattle.analysis.indices import e1
 from rattle.analysis.modes import classify_rattle_mode
 from rattle.errors import ParameterError
 from rattle.models.baseline import BaselineModel, DrivingGear, build_baseline
 from rattle.models.pair import RattlePair
-from rattle.simulation.decoupled import HarmonicResponse, check_study_pair, harmonic_response
-from rattle.solvers.exact import solve_pair_exact
+from rattle.simulation.decoupled import DecoupledPair, check_study_pair, decoupled_baseline
+from rattle.simulation.drives import HarmonicResponse
 from rattle.transmission.load import load_transmission
 from rattle.transmission.spec import Transmission
 
@@ -136,6 +140,8 @@ class ExplorerResult:
         Baseline frequency response used.
     wall : float
         Compute time of this evaluation [s].
+    pipeline : DecoupledPair or None
+        The decoupled pipeline's result it was computed from (harmonic drive, exact SDOF).
     """
 
     params: dict[str, float]
@@ -155,6 +161,7 @@ class ExplorerResult:
     linear: bool
     response: HarmonicResponse
     wall: float
+    pipeline: DecoupledPair | None = None
 
 
 def explore(
@@ -210,37 +217,38 @@ def explore(
     omega = check_positive("frequency", dfl["frequency"] if frequency is None else frequency, "rad/s")
     zeta = check_range("damping_ratio", dfl["damping_ratio"] if damping_ratio is None else damping_ratio,
                        0.0, 1.0, hi_open=True)
-    for name, v, lo in (("settle_periods", settle_periods, 0), ("n_periods", n_periods, 1),
-                        ("samples_per_period", samples_per_period, 64)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-            raise ParameterError(name, v, f"an integer >= {lo}")
+    settle_periods = check_int("settle_periods", settle_periods, 0, 10_000)
+    n_periods = check_int("n_periods", n_periods, 1, 10_000)
+    samples_per_period = check_int("samples_per_period", samples_per_period, 64)
+    check_count("samples_per_period", samples_per_period, n_periods * samples_per_period, MAX_SAMPLES,
+                "samples (n_periods x samples_per_period)")
     d = model.driver
-    hr = harmonic_response(model.baseline, [amp], [omega], [0.0])
-    drive = hr.acceleration_drive(d.dof)
     pair = RattlePair(d.driven_inertia, d.rb_driving, d.rb_driven, d.stiffness, b, damping_ratio=zeta,
                       drag_torque=tau_d)
     period = 2.0 * math.pi / omega
     t0, t1 = settle_periods * period, (settle_periods + n_periods) * period
     t = np.linspace(t0, t1, n_periods * samples_per_period + 1)
-    sol = solve_pair_exact(pair, drive, (0.0, t1), (0.0, 0.0), t_eval=t)
-    u, f = sol.extras["drive"], sol.extras["force"]
-    a_d = sol.extras["driving_acceleration"]
-    qdd = u - f / pair.effective_mass
-    a_g = (d.rb_driving * a_d - qdd) / d.rb_driven
+    stage = decoupled_baseline(model.baseline, (0.0, t1), "harmonic", amplitudes=[amp], frequencies=[omega],
+                               phases=[0.0])
+    pr = stage.solve_pair(model.pair, "exact", (0.0, 0.0), t, rattle_pair=pair)
+    hr, sol, f = stage.response, pr.solution, pr.force
+    a_d = pr.driving_acceleration
+    _, a_g = driven_gear_acceleration(sol, a_d, r_driving=d.rb_driving, r_driven=d.rb_driven,
+                                      q_ddot=pr.relative_acceleration)
     a_f = hr.acceleration(model.baseline.engine_dof, t)
     if amp > 0.0:
         index = e1(t, a_g, t, a_f, period=period, t_start=t0, n_periods=n_periods, kind="acceleration",
                    method="uniform", samples_per_period=samples_per_period)
     else:
         index = 0.0  # no excitation: no flywheel reference; a drag-loaded gear at rest has no rattle either
-    ent = [e for e in sol.events if e.entered and t0 <= e.t < t1]
+    st = impact_statistics(sol.events, t_span=(t0, t1))
     mode = classify_rattle_mode(sol, period=period, t_span=(t0, t1)).label
     return ExplorerResult(
         params={"drag_torque": tau_d, "backlash": b, "amplitude": amp, "frequency": omega, "damping_ratio": zeta},
         period=period, t=t, q=sol.y[:, 0], dq=sol.y[:, 1], force=f, alpha_driven=a_g, alpha_driving=a_d,
-        e1=float(index), impacts_per_period=len(ent) / n_periods, n_drive=sum(1 for e in ent if e.side > 0),
-        n_coast=sum(1 for e in ent if e.side < 0), mode=mode, max_force=float(np.max(np.abs(f))),
-        linear=hr.linear, response=hr, wall=time.perf_counter() - w0,
+        e1=float(index), impacts_per_period=st.n_impacts / n_periods, n_drive=st.drive.n, n_coast=st.coast.n,
+        mode=mode, max_force=float(np.max(np.abs(f))), linear=hr.linear, response=hr,
+        wall=time.perf_counter() - w0, pipeline=pr,
     )
 
 

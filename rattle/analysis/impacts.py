@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rattle._validate import check_positive, check_real
+from rattle._validate import check_positive, check_t_span
 from rattle.analysis.indices import forward_difference, signal_array
 from rattle.conventions import COAST, DRIVE, FREE, REGION_NAMES
 from rattle.errors import ParameterError
@@ -230,13 +230,7 @@ def _t_span(source: Solution | Sequence[ContactEvent], t_span: tuple[float, floa
         if isinstance(source, Solution):
             return float(source.t[0]), float(source.t[-1])
         raise ParameterError("t_span", None, "(t0, t1) [s] with t1 > t0 (required when events are given)")
-    if not (isinstance(t_span, Sequence) and len(t_span) == 2):
-        raise ParameterError("t_span", t_span, "(t0, t1) [s] with t1 > t0")
-    t0 = check_real("t_span[0]", t_span[0], "s")
-    t1 = check_real("t_span[1]", t_span[1], "s")
-    if not t1 > t0:
-        raise ParameterError("t_span", t_span, "(t0, t1) [s] with t1 > t0")
-    return t0, t1
+    return check_t_span(t_span)
 
 
 def impact_statistics(

@@ -111,7 +111,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rattle._validate import check_choice, check_positive, check_real
+from rattle._validate import MAX_SAMPLES, check_choice, check_count, check_positive, check_real
 from rattle.errors import ParameterError
 
 #: Default number of uniform intervals per excitation period (``method="uniform"``).
@@ -141,7 +141,10 @@ def _describe(arr: np.ndarray) -> str:
 
 def _float_array(name: str, x: ArrayLike) -> NDArray[np.float64]:
     try:
-        arr = np.asarray(x, dtype=float)
+        raw = np.asarray(x)
+        if raw.dtype.kind not in "iuf":  # strings, objects, booleans are not numbers here
+            raise TypeError
+        arr = raw.astype(float)
     except (TypeError, ValueError):
         raise ParameterError(name, x, "an array of real numbers") from None
     return arr
@@ -276,8 +279,14 @@ def _samples(
 ) -> _Samples:
     """Accelerations in the window and their averaging weights (see the module docstring)."""
     tol = win.tol
+    inside = int(np.count_nonzero((t >= win.t_start - tol) & (t <= win.t_end + tol)))
+    if inside < 2:
+        raise ParameterError("period", win.period, f"a period whose {win.n_periods} period(s) hold at least two "
+                                                   f"samples of the signal (the window [{win.t_start:g}, "
+                                                   f"{win.t_end:g}] s holds {inside}; a period in ms instead of s?)")
     if method == "uniform":
         n_int = win.n_periods * spp
+        check_count("samples_per_period", spp, n_int, MAX_SAMPLES, "samples in the window")
         tu = win.t_start + win.length * np.arange(n_int + 1) / n_int
         xu = np.interp(tu, t, x)
         a = np.gradient(xu, tu, edge_order=2) if kind == "velocity" else xu
@@ -409,7 +418,8 @@ def mean_square(
     tt, xx = _prepare("", t, x, kind, method, samples_per_period)
     win = _resolve_window(period, t_start, n_periods, [tt])
     s = _samples(tt, xx, kind, method, win, samples_per_period)
-    return float(np.dot(s.w, s.a**2))
+    m, ms = _scaled_mean_square(s)
+    return m * m * ms
 
 
 def peak_to_peak(
@@ -449,6 +459,13 @@ def excitation_period(omega: float) -> float:
     0.161938
     """
     return 2.0 * math.pi / check_positive("omega", omega, "rad/s")
+
+
+def _scaled_mean_square(s: _Samples) -> tuple[float, float]:
+    """``(m, <(a/m)²>)`` with ``m = max |a|`` (1 when a = 0): the mean square without overflow."""
+    m = float(np.max(np.abs(s.a))) if s.a.size else 0.0
+    m = m if m > 0.0 else 1.0
+    return m, float(np.dot(s.w, (s.a / m) ** 2))
 
 
 def e1(
@@ -521,12 +538,13 @@ def e1(
     win = _resolve_window(period, t_start, n_periods, [tg, tf])
     sg = _samples(tg, xg, kind, method, win, samples_per_period)
     sf = _samples(tf, xf, kind, method, win, samples_per_period)
-    ms_g = float(np.dot(sg.w, sg.a**2))
-    ms_f = float(np.dot(sf.w, sf.a**2))
+    scale_g, ms_g = _scaled_mean_square(sg)
+    scale_f, ms_f = _scaled_mean_square(sf)
     if not ms_f > 0.0:
         raise ParameterError("x_f", "zero flywheel acceleration in the window", "a reference with <a_f²> > 0")
-    ratio = ms_g / ms_f
-    return math.sqrt(ratio) if form == "rms" else ratio
+    # E1 = (s_g/s_f)² <(a_g/s_g)²>/<(a_f/s_f)²>: finite for any finite signals (no overflow of a²)
+    rms_ratio = (scale_g / scale_f) * math.sqrt(ms_g / ms_f)
+    return rms_ratio if form == "rms" else rms_ratio**2
 
 
 def e2(
@@ -822,5 +840,6 @@ def combine_rss(values: Sequence[float] | ArrayLike) -> float:
     for j, v in enumerate(arr):
         if not (math.isfinite(v) and v >= 0.0):
             raise ParameterError(f"values[{j}]", float(v), "a finite index >= 0")
-    return float(math.sqrt(float(np.sum(arr**2))))
+    m = float(np.max(arr))
+    return 0.0 if m == 0.0 else m * math.sqrt(float(np.sum((arr / m) ** 2)))  # no overflow of v²
 

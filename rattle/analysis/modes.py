@@ -77,7 +77,7 @@ from numbers import Integral
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rattle._validate import check_nonnegative, check_positive, check_real
+from rattle._validate import MAX_PERIODS, check_count, check_nonnegative, check_positive, check_real
 from rattle.conventions import COAST, DRIVE, REGION_NAMES
 from rattle.errors import ParameterError
 from rattle.solution import ContactEvent, Solution
@@ -276,6 +276,7 @@ def _window(period: float, t_span: object) -> tuple[float, float, int]:
         raise ParameterError("t_span", t_span, "(t0, t1) [s] with t1 - t0 >= one period")
     t0 = check_real("t_span[0]", t_span[0], "s")  # type: ignore[index]
     t1 = check_real("t_span[1]", t_span[1], "s")  # type: ignore[index]
+    check_count("period", period, (t1 - t0) / T, MAX_PERIODS, "periods in t_span", "a period in ms instead of s?")
     k = math.floor((t1 - t0) / T + _PERIOD_RTOL)
     if k < 1:
         raise ParameterError(

@@ -56,6 +56,12 @@ class EngineTorque:
     phases: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
+        for name in ("amplitudes", "frequencies", "phases"):
+            v = getattr(self, name)
+            if v is None and name == "phases":
+                continue
+            if isinstance(v, str) or not isinstance(v, list | tuple | np.ndarray):
+                raise ParameterError(name, v, "a sequence of finite real numbers (one per harmonic), e.g. [40.0]")
         check_real("mean", self.mean, "N·m")
         amps = tuple(float(check_nonnegative(f"amplitudes[{i}]", a, "N·m")) for i, a in enumerate(self.amplitudes))
         freqs = tuple(float(check_positive(f"frequencies[{i}]", w, "rad/s")) for i, w in enumerate(self.frequencies))

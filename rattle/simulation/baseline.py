@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,7 @@ from numpy.typing import ArrayLike
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from rattle._validate import check_choice, check_positive
+from rattle._validate import MAX_SAMPLES, check_choice, check_count, check_positive
 from rattle.errors import ParameterError, SolverError
 from rattle.models.baseline import BaselineDynamics, BaselineModel, PiecewiseLinearLaw
 from rattle.perturb import mechanical_scale, perturb_state
@@ -103,9 +104,18 @@ def check_solver_args(t_span: Any, method: str, rtol: float, atol: float | None)
     return t0, t1
 
 
+def check_max_step(max_step: Any) -> float:
+    """``max_step`` as a float > 0 s (``inf`` allowed), else ParameterError."""
+    if isinstance(max_step, bool) or not isinstance(max_step, Real) or not float(max_step) > 0.0:
+        raise ParameterError("max_step", max_step, "a real > 0 s (inf allowed)")
+    return float(max_step)
+
+
 def check_output_times(t_eval: ArrayLike | None, t0: float, t1: float) -> np.ndarray | None:
+    """Output times: a non-empty, strictly increasing array within ``[t0, t1]``, at most MAX_SAMPLES long."""
     if t_eval is None:
         return None
+    check_count("t_eval", f"{np.size(t_eval)} times", np.size(t_eval), MAX_SAMPLES, "output times")
     te = np.asarray(t_eval, dtype=float)
     if te.ndim != 1 or te.size == 0 or not np.all(np.isfinite(te)) or np.any(np.diff(te) <= 0) \
             or te[0] < t0 or te[-1] > t1:
@@ -167,6 +177,7 @@ def simulate_baseline(
         raise ParameterError("model", type(model).__name__, "a BaselineModel from build_baseline")
     t0, t1 = check_solver_args(t_span, method, rtol, atol)
     te = check_output_times(t_eval, t0, t1)
+    max_step = check_max_step(max_step)
     dyn = BaselineDynamics(model)
     m = dyn.m
     n = model.n_dof

@@ -1,239 +1,81 @@
-"""The decoupled pipeline (Zhao 2002, §2.5.1): the baseline with every loose gear lumped, then each
-unladen pair's rattle SDOF driven by its driving gear's motion."""
+r"""The decoupled pipeline (Zhao 2002, §2.5.1): the baseline with every loose gear lumped, then each
+unladen pair's rattle SDOF driven by its driving gear's motion.
+
+Stage 1 — the driving-gear motion (:func:`decoupled_baseline`, a :class:`DecoupledBaseline`)
+    The baseline with every unladen loose gear lumped on its driving station (eq 2.19) gives each
+    driving gear's acceleration :math:`\ddot\theta_d(t)`, either
+
+    ``"sampled"``
+        integrated by a stiff SciPy solver (:func:`rattle.simulation.baseline.simulate_baseline`), its
+        equations-of-motion acceleration sampled every ``sample_dt``: a
+        :class:`~rattle.components.drives.PiecewiseLinearDrive` for the exact solver, a cubic
+        :class:`SampledDrive` for the ODE solvers (which would otherwise restart at every knot); or
+    ``"harmonic"``
+        the steady frequency response of the baseline linearised at its operating point
+        (:func:`harmonic_response`), a :class:`~rattle.components.drives.HarmonicDrive`: exact while the
+        clutch stays in one stage (:attr:`HarmonicResponse.linear`), no start-up transient.
+
+Stage 2 — the rattle SDOF of each pair (:meth:`DecoupledBaseline.solve_pair`, a :class:`DecoupledPair`)
+    .. math:: m_e\ddot q + f_n(q,\dot q) = m_e r_{b,d}\,\ddot\theta_d(t) + \tau_d/r_{b,g},
+              \qquad m_e = I_g/r_{b,g}^2 ,
+
+    solved by any method of :func:`rattle.solvers.pair_methods.solve_pair` (``"exact"`` by default,
+    or ``"LSODA"``, ``"Radau"``, ...).
+
+:func:`solve_decoupled` runs both stages for several pairs (a :class:`DecoupledResult`), and
+:func:`simulate_decoupled` lays the result out like :func:`rattle.simulation.full.simulate_full` so the
+two models compare column by column.  The thesis's studies (:mod:`rattle.thesis.decoupling`) and the
+explorer (:mod:`rattle.analysis.explorer`) are built on the same two stages.
+"""
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from numbers import Integral
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
 
-from rattle._validate import check_positive
-from rattle.components.contact import BacklashContact
-from rattle.components.drives import HarmonicDrive
-from rattle.conventions import FREE
+from rattle._validate import MAX_SAMPLES, check_choice, check_count, check_positive
+from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.errors import ParameterError, SolverError
-from rattle.models.baseline import (
-    BaselineDynamics,
-    BaselineModel,
-    DrivingGear,
-    assemble_baseline,
-    build_baseline,
-)
+from rattle.models.baseline import BaselineModel, DrivingGear, build_baseline
 from rattle.models.full import build_full, check_pairs
 from rattle.models.pair import RattlePair
-from rattle.perturb import mechanical_scale, perturb_state
-from rattle.simulation.baseline import check_output_times, check_solver_args
-from rattle.simulation.full import IMPLICIT_METHODS, check_common, initial_regime, integrate_contacts
-from rattle.solution import ContactEvent, Solution
+from rattle.simulation.baseline import (
+    DrivingGearMotion,
+    check_output_times,
+    check_solver_args,
+    driving_gear_motion,
+    simulate_baseline,
+)
+from rattle.simulation.drives import HarmonicMotion, HarmonicResponse, SampledDrive, harmonic_response
+from rattle.solution import Solution
+from rattle.solvers.pair_methods import solve_pair
 from rattle.transmission.spec import Transmission
 
 #: The unladen pair the thesis reported for each speed (Table 2.1).
 THESIS_PAIRS: dict[int, int] = {1: 2, 2: 1, 3: 1, 4: 1, 5: 1}
 
-class _UniformSpline:
-    """Scalar-fast cubic spline on a uniform grid (coefficients from SciPy's CubicSpline)."""
-
-    def __init__(self, t: np.ndarray, values: np.ndarray):
-        cs = CubicSpline(t, values)
-        self.t0 = float(t[0])
-        self.h = float(t[1] - t[0])
-        self.n = t.size - 1
-        self.c = [list(map(float, row)) for row in cs.c]
-
-    def __call__(self, t: float) -> float:
-        i = int((t - self.t0) / self.h)
-        i = 0 if i < 0 else (self.n - 1 if i >= self.n else i)
-        dx = t - (self.t0 + i * self.h)
-        c0, c1, c2, c3 = self.c
-        return ((c0[i] * dx + c1[i]) * dx + c2[i]) * dx + c3[i]
-
-
-class _SdofDynamics:
-    """Rattle SDOF ``m_e q'' + f(q, q') = m_e r_b,d theta_d''(t) + tau_d / r_b,g`` with state ``[q, q']``."""
-
-    def __init__(self, gear: DrivingGear, accel: Any):
-        self.g = gear
-        self.me = gear.effective_mass
-        self.k = np.array([gear.stiffness])
-        self.c = np.array([gear.damping])
-        self.b = np.array([gear.backlash])
-        self.accel_d = accel
-        self.drag = gear.drag_torque / gear.rb_driven
-        self.nfev = 0
-        self.njev = 0
-
-    def rhs(self, t: float, q: float, dq: float, side: int) -> float:
-        f = 0.0 if side == FREE else self.k[0] * (q - side * self.b[0]) + self.c[0] * dq
-        return self.g.rb_driving * self.accel_d(t) + (self.drag - f) / self.me
-
-    def fun(self, reg: tuple[int, ...]):
-        side = reg[0]
-
-        def f(t: float, y: np.ndarray) -> np.ndarray:
-            self.nfev += 1
-            return np.array([y[1], self.rhs(t, y[0], y[1], side)])
-
-        return f
-
-    def jac(self, reg: tuple[int, ...]):
-        on = reg[0] != FREE
-        J = np.array([[0.0, 1.0], [-self.k[0] / self.me if on else 0.0, -self.c[0] / self.me if on else 0.0]])
-
-        def j(t: float, y: np.ndarray) -> np.ndarray:
-            self.njev += 1
-            return J
-
-        return j
-
-    def gaps(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return y[:1], y[1:2]
-
-
-def simulate_decoupled(
-    transmission: Transmission,
-    speed: int,
-    pairs: tuple[int, ...] | None = None,
-    t_span: tuple[float, float] = (0.0, 1.0),
-    t_eval: ArrayLike | None = None,
-    shafts: str = "rigid",
-    n_modes: int | None = 3,
-    mesh: str = "constant",
-    method: str = "LSODA",
-    rtol: float = 1e-7,
-    atol: float | None = None,
-    max_step: float = 1e-4,
-    initial: str = "equilibrium",
-    q0: ArrayLike | None = None,
-    max_events: int = 1_000_000,
-    sample_dt: float = 1e-5,
-    baseline_method: str = "Radau",
-) -> Solution:
-    """Decoupled model (Zhao 2002, §2.5.1): lumped baseline first, then each pair's rattle SDOF.
-
-    The baseline (every unladen gear lumped, eq 2.19) is integrated with dense output; each pair's
-    SDOF is then driven by the exact EOM acceleration of its driving station, ``theta_d''(t)``.
-
-    Parameters
-    ----------
-    transmission, speed, pairs, t_span, shafts, n_modes, mesh
-        As in :func:`simulate_full`.
-    t_eval : array_like, optional
-        Common output times [s]; default a uniform 1e-4 s grid.
-    method, rtol, atol, max_step, initial, q0, max_events
-        As in :func:`simulate_full_model` (``atol`` applies to the baseline; the SDOFs use
-        1e-12 m and 1e-9 m/s).
-    sample_dt : float
-        Grid [s] on which the driving acceleration is sampled from the baseline's dense output and
-        splined for the SDOFs.
-    baseline_method : str
-        ``solve_ivp`` method of the baseline step (Radau by default, as in
-        :func:`rattle.simulation.baseline.simulate_baseline`; ``method`` is used for the SDOFs).
-
-    Returns
-    -------
-    Solution
-        Same layout as :func:`simulate_full` for the same ``pairs`` (baseline angles, loose-gear angles
-        rebuilt as ``psi = (r_b,d theta_d - q) / r_b,g``, then speeds), so the two compare column by
-        column; ``stats["baseline_wall_time"]`` and ``stats["sdof_wall_time"]`` split the cost.
-    """
-    if not isinstance(transmission, Transmission):
-        raise ParameterError("transmission", type(transmission).__name__, "a rattle.transmission.spec.Transmission")
-    ps = check_pairs(transmission, speed, pairs)
-    t0, t1 = check_solver_args(t_span, method, rtol, atol)
-    check_solver_args(t_span, baseline_method, rtol, atol)
-    check_common(max_step, max_events)
-    check_positive("sample_dt", sample_dt, "s")
-    if t_eval is None:
-        n_out = round((t1 - t0) / 1e-4) + 1
-        te = np.linspace(t0, t1, max(n_out, 2))
-    else:
-        te = check_output_times(t_eval, t0, t1)
-    full_like = build_full(transmission, speed, ps, shafts, n_modes, mesh)
-    base = assemble_baseline(transmission, speed, shafts, n_modes, mesh, ())
-    dyn = BaselineDynamics(base)
-    nb, mz = base.n_dof, dyn.m
-    yb = base.initial_state(initial)
-    yb = perturb_state(yb, mechanical_scale(yb, nb))
-    yz = np.concatenate([base.to_coordinates(yb[:nb]), base.to_coordinates(yb[nb:])])
-    atol_v = np.concatenate([np.full(mz, 1e-10), np.full(mz, 1e-8)]) if atol is None else atol
-    start = time.perf_counter()
-    bsol = solve_ivp(dyn.fun, (t0, t1), yz, method=baseline_method,
-                     jac=dyn.jac if baseline_method in IMPLICIT_METHODS else None, rtol=rtol, atol=atol_v,
-                     dense_output=True)
-    t_base = time.perf_counter() - start
-    if bsol.status < 0:
-        raise SolverError(f"baseline integration failed: {bsol.message}", {"t": float(bsol.t[-1])})
-    dense = bsol.sol
-    T = base.basis
-    Z = dense(te)
-    zt, vt = Z[:mz].T, Z[mz:].T
-    at = dyn.accel_many(te, zt, vt)
-    theta, omega, alpha = zt @ T.T, vt @ T.T, at @ T.T
-    # the SDOFs are driven by the EOM acceleration sampled on a fine uniform grid and splined
-    n_fine = max(math.ceil((t1 - t0) / sample_dt), 4) + 1
-    tf = np.linspace(t0, t1, n_fine)
-    Zf = dense(tf)
-    alpha_f = dyn.accel_many(tf, Zf[:mz].T, Zf[mz:].T) @ T.T
-
-    q_start = full_like.static_gap() if (q0 is None and initial == "equilibrium") else \
-        (np.zeros(len(ps)) if q0 is None else np.broadcast_to(np.asarray(q0, dtype=float), (len(ps),)))
-    p = len(ps)
-    psi, dpsi, ddpsi = np.zeros((te.size, p)), np.zeros((te.size, p)), np.zeros((te.size, p))
-    qa, dqa, fa, ra = (np.zeros((te.size, p)) for _ in range(4))
-    events: list[tuple[ContactEvent, int]] = []
-    nfev = njev = nlu = nseg = 0
-    start = time.perf_counter()
-    for j, pid in enumerate(ps):
-        g = base.driver(pid)
-        sd = _SdofDynamics(g, _UniformSpline(tf, alpha_f[:, g.dof]))
-        y0 = perturb_state([float(q_start[j]), 0.0], (g.backlash if g.backlash > 0.0 else 1e-6, 0.0))
-        reg0 = initial_regime(y0[:1], sd.b)
-        out = integrate_contacts(sd, y0, reg0, t0, t1, te, method, rtol, np.array([1e-12, 1e-9]), max_step,
-                                  max_events)
-        if out["t"].shape != te.shape:
-            raise SolverError("SDOF output grid mismatch", {"pair": pid})
-        qj, dqj = out["y"][:, 0], out["y"][:, 1]
-        rj = out["regime"][:, 0]
-        law = BacklashContact(g.stiffness, g.damping, g.backlash)
-        fj = np.where(rj != FREE, law.stiffness * (qj - rj * law.half_backlash) + law.damping * dqj, 0.0)
-        ddq = np.array([sd.rhs(float(ti), qi, vi, int(ri)) for ti, qi, vi, ri in zip(te, qj, dqj, rj, strict=True)])
-        psi[:, j] = (g.rb_driving * theta[:, g.dof] - qj) / g.rb_driven
-        dpsi[:, j] = (g.rb_driving * omega[:, g.dof] - dqj) / g.rb_driven
-        ddpsi[:, j] = (g.rb_driving * alpha[:, g.dof] - ddq) / g.rb_driven
-        qa[:, j], dqa[:, j], fa[:, j], ra[:, j] = qj, dqj, fj, rj
-        events += [(e, pid) for e in out["events"]]
-        nfev += sd.nfev
-        njev += sd.njev
-        nlu += out["nlu"]
-        nseg += out["n_segments"]
-    t_sdof = time.perf_counter() - start
-    events.sort(key=lambda e: e[0].t)
-    windup = theta[:, base.engine_dof] - theta[:, base.hub_dof]
-    extras = {
-        "alpha": np.hstack([alpha, ddpsi]),
-        "q": qa, "dq": dqa, "contact_force": fa, "regime": ra,
-        "engine_torque": base.engine_torque.torque(te),
-        "clutch_windup": windup,
-        "clutch_torque": np.asarray(base.clutch.torque(windup), dtype=float),
-        "mesh_force": base.laden.stiffness * (theta @ base.mesh_vector),
-    }
-    stats = {"nfev": int(bsol.nfev) + nfev, "njev": int(bsol.njev) + njev, "nlu": int(bsol.nlu) + nlu,
-             "n_segments": nseg, "n_events": len(events), "event_pairs": tuple(e[1] for e in events),
-             "wall_time": t_base + t_sdof, "baseline_wall_time": t_base, "sdof_wall_time": t_sdof, "pairs": ps,
-             "dof_names": full_like.dof_names}
-    return Solution(t=te, y=np.hstack([theta, psi, omega, dpsi]), events=tuple(e[0] for e in events),
-                    solver=method, stats=stats, extras=extras)
-
-
-#: Sampling step of the baseline's driving acceleration fed to the decoupled SDOFs [s].
+#: Sampling step of the baseline's driving acceleration fed to the decoupled SDOFs [s] (the studies' default).
 DRIVE_SAMPLE_DT = 1.0e-4
+
+#: Driving-gear motions of stage 1 (module docstring).
+DRIVES = ("sampled", "harmonic")
+
+#: Interpolations of a sampled drive: ``"auto"`` is linear for the exact solver, cubic for the ODE solvers.
+INTERPOLATIONS = ("auto", "linear", "cubic")
+
+#: SDOF methods of stage 2 (those of :func:`rattle.solvers.pair_methods.solve_pair`).
+SDOF_METHODS = ("exact", "LSODA", "Radau", "BDF", "DOP853", "RK45")
+
+#: Absolute tolerance of the ODE SDOFs of :func:`simulate_decoupled` on ``(q [m], q' [m/s])``.
+SDOF_ATOL = (1e-12, 1e-9)
 
 
 # ------------------------------------------------------------------------------------------ inputs
@@ -271,76 +113,10 @@ def check_study_pair(transmission: Transmission, speed: Any, pair: Any = None) -
     unl = [r.pair for r in transmission.speed(sp).unladen]
     if pair is None:
         pair = THESIS_PAIRS.get(sp, unl[0])
-    if isinstance(pair, bool) or not isinstance(pair, int) or pair not in unl:
+    if isinstance(pair, bool) or not isinstance(pair, Integral) or int(pair) not in unl:
         raise ParameterError("pair", pair, f"an unladen pair of speed {sp}: {unl}")
+    pair = int(pair)
     return sp, pair
-
-
-@dataclass(frozen=True)
-class LumpedInertia:
-    """Inertia of a driving station with and without its loose gear lumped on it (eq 2.19).
-
-    Attributes
-    ----------
-    speed, pair : int
-        Engaged speed and unladen pair.
-    dof_name : str
-        Baseline DOF of the driving member (e.g. ``"input"``).
-    station_full : float
-        Inertia of that DOF in the full model, without the loose gear [kg·m²] (``I22`` of eq 2.12).
-    loose : float
-        Loose-gear inertia ``I_g`` [kg·m²] (``I44``).
-    ratio : float
-        ``r_b,driving / r_b,driven`` [-].
-    reflected : float
-        ``I_g (r_b,d / r_b,g)^2`` [kg·m²].
-    lumped : float
-        Inertia of that DOF in the decoupled (lumped) baseline [kg·m²].
-    """
-
-    speed: int
-    pair: int
-    dof_name: str
-    station_full: float
-    loose: float
-    ratio: float
-    reflected: float
-    lumped: float
-
-
-def lumped_inertia(transmission: Transmission, speed: int, pair: int | None = None) -> LumpedInertia:
-    """The driving-station inertia of the full model and of the decoupled baseline (Zhao 2002, eq 2.19).
-
-    The full model is built with only ``pair`` free (the 4-DOF model of Fig 2.11 for speed 1, pair 2),
-    so ``lumped - station_full`` is the reflected inertia of that one loose gear.
-
-    Parameters
-    ----------
-    transmission : Transmission
-    speed : int
-    pair : int, optional
-        Default: the thesis's pair of ``speed``.
-
-    Returns
-    -------
-    LumpedInertia
-
-    Examples
-    --------
-    >>> from rattle.transmission import load_transmission
-    >>> li = lumped_inertia(load_transmission(), 1, 2)
-    >>> li.dof_name, round(li.reflected / li.station_full, 3)
-    ('input', 0.078)
-    """
-    sp, p = check_study_pair(transmission, speed, pair)
-    full = build_full(transmission, sp, pairs=(p,))
-    lumped = build_baseline(transmission, sp)
-    g = full.baseline.driver(p)
-    return LumpedInertia(
-        speed=sp, pair=p, dof_name=g.dof_name, station_full=float(full.baseline.M[g.dof, g.dof]),
-        loose=g.driven_inertia, ratio=g.ratio, reflected=g.driven_inertia * g.ratio**2,
-        lumped=float(lumped.M[g.dof, g.dof]),
-    )
 
 
 def rattle_pair_of(gear: DrivingGear) -> RattlePair:
@@ -365,172 +141,528 @@ def rattle_pair_of(gear: DrivingGear) -> RattlePair:
 
 
 # ------------------------------------------------------------------------------------ drives
-class SampledDrive:
-    """Driving-gear acceleration given on a uniform grid, as a cubic spline with a fast scalar path.
+@dataclass(frozen=True, eq=False)
+class DecoupledBaseline:
+    """Stage 1 of the decoupled pipeline: the lumped baseline and the motion of every driving gear.
 
-    For the ODE solvers of :func:`rattle.solvers.pair_methods.solve_pair`: smooth (no restarts at the knots, unlike a
-    :class:`~rattle.components.drives.PiecewiseLinearDrive`) and cheap to evaluate one time at a time.
-
-    Parameters
-    ----------
-    t : array_like, shape (n,)
-        Uniform, increasing times [s], n >= 4.
-    alpha : array_like, shape (n,)
-        Acceleration at ``t`` [rad/s²].
-    """
-
-    def __init__(self, t: ArrayLike, alpha: ArrayLike):
-        tt = np.asarray(t, dtype=float)
-        aa = np.asarray(alpha, dtype=float)
-        if tt.ndim != 1 or tt.size < 4 or aa.shape != tt.shape:
-            raise ParameterError("t", f"array of shape {tt.shape}", "a 1-D grid of >= 4 times matching alpha")
-        h = np.diff(tt)
-        if not (np.all(h > 0) and np.allclose(h, h[0], rtol=1e-6, atol=0.0)):
-            raise ParameterError("t", "non-uniform grid", "uniformly spaced, increasing times [s]")
-        self._spline = CubicSpline(tt, aa)
-        self.t0 = float(tt[0])
-        self.h = float(h[0])
-        self.n = tt.size - 1
-        self._c = [list(map(float, row)) for row in self._spline.c]
-
-    def __call__(self, t: ArrayLike) -> np.ndarray | float:
-        """Acceleration at ``t`` [rad/s²] (vectorised)."""
-        out = np.asarray(self._spline(np.asarray(t, dtype=float)), dtype=float)
-        return float(out) if out.ndim == 0 else out
-
-    def scalar(self):
-        t0, h, n = self.t0, self.h, self.n
-        c0, c1, c2, c3 = self._c
-
-        def f(t: float) -> float:
-            i = int((t - t0) / h)
-            i = 0 if i < 0 else (n - 1 if i >= n else i)
-            dx = t - (t0 + i * h)
-            return ((c0[i] * dx + c1[i]) * dx + c2[i]) * dx + c3[i]
-
-        return f
-
-
-@dataclass(frozen=True)
-class HarmonicResponse:
-    """Steady response of the linearised baseline to the engine-torque harmonics.
-
-    ``theta_d(t) = Re(sum_j X[j, d] e^{i omega_j t})``; accelerations are ``-omega_j^2`` times that.
+    Built by :func:`decoupled_baseline`; :meth:`solve_pair` runs stage 2 for one pair.
 
     Attributes
     ----------
     model : BaselineModel
-        The baseline.
-    frequencies : ndarray, shape (n_h,)
-        ``omega_j`` [rad/s].
-    X : ndarray of complex, shape (n_h, n_dof)
-        Complex angle amplitudes [rad] (phase of ``e^{i omega t}``).
+        The baseline (every unladen loose gear lumped, eq 2.19).
+    drive : {"sampled", "harmonic"}
+        How the driving-gear motion was obtained (module docstring).
+    t_span : (float, float)
+        Interval of the SDOFs [s] (sampled: the baseline's integration interval).
+    solution : Solution or None
+        Sampled: the baseline run (:func:`rattle.simulation.baseline.simulate_baseline`) at the sample
+        grid and any extra output times; None for the harmonic drive.
+    sample_rows : ndarray of int or None
+        Sampled: rows of ``solution`` on the uniform sample grid of the drive.
+    response : HarmonicResponse or None
+        Harmonic: the frequency response; None for the sampled drive.
+    wall : float
+        Compute time of the stage [s].
     """
 
     model: BaselineModel
-    frequencies: np.ndarray
-    X: np.ndarray
-
-    def dof(self, name_or_index: str | int) -> int:
-        """Physical DOF index of a name (``"engine"``, ``"input"``, ...) or an index."""
-        if isinstance(name_or_index, str):
-            names = self.model.dof_names
-            if name_or_index not in names:
-                raise ParameterError("dof", name_or_index, "one of " + ", ".join(names))
-            return names.index(name_or_index)
-        return int(name_or_index)
-
-    def acceleration_drive(self, dof: str | int) -> HarmonicDrive:
-        """Acceleration of one DOF as a :class:`~rattle.components.drives.HarmonicDrive` [rad/s²]."""
-        i = self.dof(dof)
-        z = -(self.frequencies**2) * self.X[:, i]  # Re(z e^{iwt}) = |z| sin(wt + arg z + pi/2)
-        return HarmonicDrive(np.abs(z), self.frequencies, np.angle(z) + 0.5 * math.pi)
-
-    def acceleration(self, dof: str | int, t: ArrayLike) -> np.ndarray:
-        """Acceleration of one DOF at ``t`` [rad/s²]."""
-        return np.asarray(self.acceleration_drive(dof)(np.asarray(t, dtype=float)), dtype=float)
-
-    def velocity(self, dof: str | int, t: ArrayLike) -> np.ndarray:
-        """Fluctuating part of the speed of one DOF at ``t`` [rad/s] (no mean speed)."""
-        i = self.dof(dof)
-        tt = np.asarray(t, dtype=float)
-        w = self.frequencies
-        z = 1j * w * self.X[:, i]
-        return np.real(np.exp(1j * np.multiply.outer(tt, w)) @ z)
-
-    def mean_square_acceleration(self, dof: str | int) -> float:
-        """``<theta''^2>`` over whole periods of a single harmonic (or distinct harmonics) [rad²/s⁴]."""
-        i = self.dof(dof)
-        return float(0.5 * np.sum(np.abs(self.frequencies**2 * self.X[:, i]) ** 2))
-
-    def windup_range(self) -> tuple[float, float]:
-        """Bounds of the clutch wind-up over the steady cycle [rad] (sum of the harmonic amplitudes)."""
-        m = self.model
-        d = np.abs(self.X[:, m.engine_dof] - self.X[:, m.hub_dof]).sum()
-        return m.static_windup - float(d), m.static_windup + float(d)
+    drive: str
+    t_span: tuple[float, float]
+    solution: Solution | None
+    sample_rows: np.ndarray | None
+    response: HarmonicResponse | None
+    wall: float
+    _cache: dict[Any, Any] = field(default_factory=dict, repr=False)
 
     @property
-    def linear(self) -> bool:
-        """True when the wind-up stays inside the clutch stage of the operating point (response exact)."""
-        lo, hi = self.windup_range()
-        knots = sorted(float(b) for b in self.model.clutch.breakpoints)
-        w0 = self.model.static_windup
-        below = max([k for k in knots if k <= w0], default=-math.inf)
-        above = min([k for k in knots if k > w0], default=math.inf)
-        return below < lo and hi < above
+    def sample_solution(self) -> Solution:
+        """Sampled drive: the baseline on the uniform sample grid only (``y``, ``extras["alpha"]``)."""
+        if self.solution is None or self.sample_rows is None:
+            raise ParameterError("drive", self.drive, "'sampled' (a harmonic stage has no baseline run)")
+        sol, rows = self.solution, self.sample_rows
+        if rows.size == sol.t.size:
+            return sol
+        if "samples" not in self._cache:
+            self._cache["samples"] = Solution(t=sol.t[rows], y=sol.y[rows], solver=sol.solver,
+                                              extras={"alpha": sol.extras["alpha"][rows]})
+        return self._cache["samples"]
+
+    def motion(self, pair: int) -> DrivingGearMotion | HarmonicMotion:
+        """Angle [rad], speed [rad/s] and acceleration [rad/s²] of the driving member of ``pair``.
+
+        Sampled: a :class:`~rattle.simulation.baseline.DrivingGearMotion` (samples and interpolants);
+        harmonic: a :class:`HarmonicMotion`.
+        """
+        key = ("motion", pair)
+        if key not in self._cache:
+            g = self.model.driver(pair)
+            if self.response is not None:
+                self._cache[key] = HarmonicMotion(pair=g.pair, dof=g.dof, dof_name=g.dof_name, response=self.response)
+            else:
+                self._cache[key] = driving_gear_motion(self.sample_solution, self.model, pair)
+        return self._cache[key]
+
+    def acceleration_drive(self, pair: int, interpolation: str = "linear") -> Any:
+        """The driving-gear acceleration of ``pair`` as a drive object for the SDOF solvers [rad/s²].
+
+        Parameters
+        ----------
+        pair : int
+            Unladen pair.
+        interpolation : {"linear", "cubic"}
+            Sampled drive only: :class:`~rattle.components.drives.PiecewiseLinearDrive` (exact solver) or
+            :class:`SampledDrive` (ODE solvers); ignored for the harmonic drive.
+
+        Returns
+        -------
+        HarmonicDrive, PiecewiseLinearDrive or SampledDrive
+        """
+        check_choice("interpolation", interpolation, ("linear", "cubic"))
+        g = self.model.driver(pair)
+        if self.response is not None:
+            return self.response.acceleration_drive(g.dof)
+        s = self.sample_solution
+        alpha = s.extras["alpha"][:, g.dof]
+        return PiecewiseLinearDrive(s.t, alpha) if interpolation == "linear" else SampledDrive(s.t, alpha)
+
+    def solve_pair(
+        self,
+        pair: int,
+        method: str = "exact",
+        y0: tuple[float, float] = (0.0, 0.0),
+        t_eval: ArrayLike | None = None,
+        *,
+        rattle_pair: RattlePair | None = None,
+        interpolation: str = "auto",
+        rtol: float | None = None,
+        atol: float | Sequence[float] | None = None,
+        max_step: float | None = None,
+    ) -> DecoupledPair:
+        """Stage 2 for one pair: its rattle SDOF over :attr:`t_span` driven by its driving gear.
+
+        Parameters
+        ----------
+        pair : int
+            Unladen pair.
+        method : str
+            Any method of :func:`rattle.solvers.pair_methods.solve_pair` (:data:`SDOF_METHODS`).
+        y0 : (float, float)
+            Initial ``(q [m], q' [m/s])``; default centred in the backlash and co-moving.
+        t_eval : array_like, optional
+            Output times [s] (default: the solver's own grid).
+        rattle_pair : RattlePair, optional
+            The SDOF; default :func:`rattle_pair_of` the gear (e.g. a changed backlash or drag instead).
+        interpolation : {"auto", "linear", "cubic"}
+            Sampled drive: ``"auto"`` is linear for ``method="exact"``, cubic for the ODE methods.
+        rtol, atol, max_step : optional
+            Passed to :func:`rattle.solvers.pair_methods.solve_pair` (ODE methods) when given [-, (m, m/s), s].
+
+        Returns
+        -------
+        DecoupledPair
+        """
+        check_choice("method", method, SDOF_METHODS)
+        check_choice("interpolation", interpolation, INTERPOLATIONS)
+        g = self.model.driver(pair)
+        if rattle_pair is not None and not isinstance(rattle_pair, RattlePair):
+            raise ParameterError("rattle_pair", type(rattle_pair).__name__, "a RattlePair")
+        rp = rattle_pair_of(g) if rattle_pair is None else rattle_pair
+        kind = interpolation if interpolation != "auto" else ("linear" if method == "exact" else "cubic")
+        options = {k: v for k, v in (("rtol", rtol), ("atol", atol), ("max_step", max_step)) if v is not None}
+        w0 = time.perf_counter()
+        drive = self.acceleration_drive(pair, kind)
+        sol = solve_pair(rp, drive, self.t_span, y0, method=method, t_eval=t_eval, **options)
+        return DecoupledPair(pair=g.pair, gear=g, rattle_pair=rp, drive=drive, solution=sol, method=method,
+                             wall=time.perf_counter() - w0, baseline=self)
 
 
-def harmonic_response(
+@dataclass(frozen=True, eq=False)
+class DecoupledPair:
+    """Stage 2 of the decoupled pipeline for one unladen pair: its rattle SDOF and its driving gear.
+
+    Attributes
+    ----------
+    pair, gear, rattle_pair : int, DrivingGear, RattlePair
+        Pair id, its driving member in the baseline, the SDOF solved.
+    drive : HarmonicDrive, PiecewiseLinearDrive or SampledDrive
+        Driving-gear acceleration fed to the solver [rad/s²].
+    solution : Solution
+        The SDOF (:func:`rattle.solvers.pair_methods.solve_pair`): ``t`` [s], ``y = (q [m], q' [m/s])``,
+        ``extras`` ``force`` [N], ``drive`` [m/s²], ``driving_acceleration`` [rad/s²], ``region``, and the
+        contact events.
+    method, wall : str, float
+        SDOF method; solve time, drive construction included [s].
+    baseline : DecoupledBaseline
+        Stage 1 that drove it.
+    """
+
+    pair: int
+    gear: DrivingGear
+    rattle_pair: RattlePair
+    drive: HarmonicDrive | PiecewiseLinearDrive | SampledDrive
+    solution: Solution
+    method: str
+    wall: float
+    baseline: DecoupledBaseline = field(repr=False)
+
+    @property
+    def motion(self) -> DrivingGearMotion | HarmonicMotion:
+        """The driving gear's angle [rad], speed [rad/s], acceleration [rad/s²] (:meth:`DecoupledBaseline.motion`)."""
+        return self.baseline.motion(self.pair)
+
+    @cached_property
+    def driving_acceleration(self) -> np.ndarray:
+        """``theta_d''`` fed to the SDOF at ``solution.t`` [rad/s²] (the drive the solver saw)."""
+        s = self.solution
+        a = s.extras.get("driving_acceleration")
+        return np.asarray(self.drive(s.t) if a is None else a, dtype=float).reshape(-1)
+
+    @cached_property
+    def force(self) -> np.ndarray:
+        """Contact force ``f_n(q, q')`` at ``solution.t`` [N] (:meth:`BacklashContact.force`, eq 2.11)."""
+        rp, s = self.rattle_pair, self.solution
+        k = rp.stiffness_at(s.t) if rp.time_varying else None
+        return np.asarray(rp.contact.force(s.y[:, 0], s.y[:, 1], k), dtype=float).reshape(-1)
+
+    @cached_property
+    def relative_acceleration(self) -> np.ndarray:
+        """``q'' = u(t) - f_n / m_e`` at ``solution.t`` from the SDOF's equation of motion [m/s²]."""
+        u = np.asarray(self.solution.extras["drive"], dtype=float).reshape(-1)
+        return u - self.force / self.rattle_pair.effective_mass
+
+
+def decoupled_baseline(
     model: BaselineModel,
+    t_span: tuple[float, float],
+    drive: str = "sampled",
+    *,
+    sample_dt: float = DRIVE_SAMPLE_DT,
+    t_eval: ArrayLike | None = None,
+    method: str = "Radau",
+    rtol: float = 1e-8,
+    atol: float | None = None,
+    initial: str = "equilibrium",
+    y0: ArrayLike | None = None,
     amplitudes: Sequence[float] | None = None,
     frequencies: Sequence[float] | None = None,
     phases: Sequence[float] | None = None,
-) -> HarmonicResponse:
-    """Frequency response of the baseline, linearised at its operating point, to engine harmonics.
-
-    Solves ``(K_lin - omega_j^2 M + i omega_j C) X_j = e_e A_j e^{i(phi_j - pi/2)}`` for each
-    harmonic ``A_j sin(omega_j t + phi_j)`` [N·m] of the engine torque (physical matrices, clutch at
-    its tangent stiffness at the static wind-up).  While the wind-up stays in one clutch stage
-    (:attr:`HarmonicResponse.linear`) this is the exact steady state of the rigid baseline with a
-    constant laden mesh.
+) -> DecoupledBaseline:
+    """Stage 1 of the decoupled pipeline: every driving gear's motion from the lumped baseline.
 
     Parameters
     ----------
     model : BaselineModel
-        From :func:`rattle.models.baseline.build_baseline`.
+        The baseline with every unladen loose gear lumped (:func:`rattle.models.baseline.build_baseline`).
+    t_span : (float, float)
+        Interval [s] (sampled: integrated; harmonic: the default interval of the SDOFs).
+    drive : {"sampled", "harmonic"}
+        Sampled EOM accelerations of the integrated baseline, or its steady frequency response.
+    sample_dt : float
+        Sampled: step of the uniform sample grid of the drive [s].
+    t_eval : array_like, optional
+        Sampled: further output times of the baseline run [s] (e.g. a simulation's output grid).
+    method, rtol, atol, initial, y0
+        Sampled: passed to :func:`rattle.simulation.baseline.simulate_baseline` (``solve_ivp`` method,
+        tolerances [-, (rad, rad/s)], default initial state or a physical ``[theta, theta']``
+        [rad, rad/s], e.g. :meth:`HarmonicResponse.steady_state` for a start without transient).
     amplitudes, frequencies, phases : sequence of float, optional
-        Harmonics [N·m], [rad/s], [rad]; default those of the model's engine torque.
+        Harmonic: engine-torque harmonics [N·m], [rad/s], [rad] (:func:`harmonic_response`); default the
+        model's.
 
     Returns
     -------
-    HarmonicResponse
+    DecoupledBaseline
 
     Examples
     --------
-    >>> from rattle.models.baseline import build_baseline
     >>> from rattle.transmission import load_transmission
-    >>> hr = harmonic_response(build_baseline(load_transmission(), 1))
-    >>> hr.linear, round(float(hr.acceleration_drive("input").amplitudes[0]), 1)
-    (True, 57.1)
+    >>> st = decoupled_baseline(build_baseline(load_transmission(), 1), (0.0, 0.02), "harmonic")
+    >>> type(st.acceleration_drive(2)).__name__, st.motion(2).dof_name
+    ('HarmonicDrive', 'input')
     """
     if not isinstance(model, BaselineModel):
-        raise ParameterError("model", type(model).__name__, "a BaselineModel")
-    ex = model.transmission.excitation
-    amps = np.asarray(ex.amplitudes if amplitudes is None else amplitudes, dtype=float)
-    freqs = np.asarray(ex.frequencies if frequencies is None else frequencies, dtype=float)
-    ph = np.asarray((ex.phases if amplitudes is None else np.zeros_like(amps)) if phases is None else phases,
-                    dtype=float)
-    if amps.ndim != 1 or freqs.shape != amps.shape or ph.shape != amps.shape:
-        raise ParameterError("frequencies", freqs.tolist(), f"one frequency and phase per amplitude ({amps.size})")
-    if not np.all(np.isfinite(amps)) or not np.all(np.isfinite(ph)):
-        raise ParameterError("amplitudes", amps.tolist(), "finite amplitudes [N·m] and phases [rad]")
-    if not np.all(np.isfinite(freqs)) or np.any(freqs <= 0):
-        raise ParameterError("frequencies", freqs.tolist(), "every value > 0 rad/s")
-    n = model.n_dof
-    X = np.zeros((amps.size, n), dtype=complex)
-    for j, (a, w, p) in enumerate(zip(amps, freqs, ph, strict=True)):
-        rhs = np.zeros(n, dtype=complex)
-        rhs[model.engine_dof] = a * np.exp(1j * (p - 0.5 * math.pi))  # a sin(wt + p) = Re(a e^{i(p - pi/2)} e^{iwt})
-        X[j] = np.linalg.solve(model.K_linear - w * w * model.M + 1j * w * model.C, rhs)
-    return HarmonicResponse(model=model, frequencies=freqs, X=X)
+        raise ParameterError("model", type(model).__name__, "a BaselineModel from build_baseline")
+    check_choice("drive", drive, DRIVES)
+    t0, t1 = check_solver_args(t_span, method, rtol, atol)
+    w0 = time.perf_counter()
+    if drive == "harmonic":
+        hr = harmonic_response(model, amplitudes, frequencies, phases)
+        return DecoupledBaseline(model=model, drive=drive, t_span=(t0, t1), solution=None, sample_rows=None,
+                                 response=hr, wall=time.perf_counter() - w0)
+    dt = check_positive("sample_dt", sample_dt, "s")
+    tf = np.linspace(t0, t1, max(math.ceil((t1 - t0) / dt), 4) + 1)
+    extra = check_output_times(t_eval, t0, t1)
+    grid = tf if extra is None else np.union1d(tf, extra)
+    sol = simulate_baseline(model, (t0, t1), t_eval=grid, method=method, rtol=rtol, atol=atol, initial=initial, y0=y0)
+    rows = np.arange(tf.size) if grid is tf else np.searchsorted(sol.t, tf)
+    return DecoupledBaseline(model=model, drive=drive, t_span=(t0, t1), solution=sol, sample_rows=rows,
+                             response=None, wall=time.perf_counter() - w0)
 
+
+@dataclass(frozen=True, eq=False)
+class DecoupledResult:
+    """Both stages of the decoupled pipeline for several unladen pairs (:func:`solve_decoupled`).
+
+    Attributes
+    ----------
+    baseline : DecoupledBaseline
+        Stage 1.
+    pairs : tuple of DecoupledPair
+        Stage 2, in pair order; ``result[pair]`` picks one.
+    """
+
+    baseline: DecoupledBaseline
+    pairs: tuple[DecoupledPair, ...]
+
+    def __getitem__(self, pair: int) -> DecoupledPair:
+        for p in self.pairs:
+            if p.pair == pair:
+                return p
+        raise ParameterError("pair", pair, f"one of {list(self.pair_ids)}")
+
+    @property
+    def pair_ids(self) -> tuple[int, ...]:
+        """The pairs solved."""
+        return tuple(p.pair for p in self.pairs)
+
+
+def solve_decoupled(
+    model: BaselineModel | DecoupledBaseline,
+    t_span: tuple[float, float] | None = None,
+    pairs: Sequence[int] | None = None,
+    drive: str | None = None,
+    method: str = "exact",
+    *,
+    y0: tuple[float, float] | Mapping[int, tuple[float, float]] = (0.0, 0.0),
+    t_eval: ArrayLike | None = None,
+    rattle_pairs: Mapping[int, RattlePair] | None = None,
+    interpolation: str = "auto",
+    rtol: float | None = None,
+    atol: float | Sequence[float] | None = None,
+    max_step: float | None = None,
+    **baseline_options: Any,
+) -> DecoupledResult:
+    """The decoupled pipeline: lumped baseline, then the rattle SDOF of every requested pair.
+
+    Parameters
+    ----------
+    model : BaselineModel or DecoupledBaseline
+        The lumped baseline (stage 1 is then run by :func:`decoupled_baseline`), or a stage 1 already run
+        (reused, e.g. to solve the same drive with several methods).
+    t_span : (float, float), optional
+        Interval [s]; required with a BaselineModel (with a DecoupledBaseline its own is used).
+    pairs : sequence of int, optional
+        Unladen pairs (default all of the speed).
+    drive : {"sampled", "harmonic"}, optional
+        Stage 1 drive (default ``"sampled"``; with a DecoupledBaseline it must match the stage's).
+    method : str
+        SDOF method of :func:`rattle.solvers.pair_methods.solve_pair`: ``"exact"`` (default), ``"LSODA"``,
+        ``"Radau"``, ``"BDF"``, ``"DOP853"``, ``"RK45"``.
+    y0 : (float, float) or dict
+        Initial ``(q [m], q' [m/s])`` of every pair, or ``pair -> (q, q')``; default centred, co-moving.
+    t_eval : array_like, optional
+        SDOF output times [s].
+    rattle_pairs : dict, optional
+        ``pair -> RattlePair`` replacing the SDOF built from the gear.
+    interpolation, rtol, atol, max_step
+        As in :meth:`DecoupledBaseline.solve_pair`.
+    **baseline_options
+        With a BaselineModel: the keywords of :func:`decoupled_baseline`, those that clash with the SDOF's
+        prefixed ``baseline_`` (``baseline_method``, ``baseline_rtol``, ``baseline_atol``,
+        ``baseline_t_eval``, ``baseline_y0``; ``sample_dt``, ``initial``, ``amplitudes``, ``frequencies``,
+        ``phases`` as they are).
+
+    Returns
+    -------
+    DecoupledResult
+
+    Examples
+    --------
+    >>> from rattle.transmission import load_transmission
+    >>> base = build_baseline(load_transmission(), 1)
+    >>> res = solve_decoupled(base, (0.0, 0.05), pairs=(2,), drive="harmonic")
+    >>> res.pair_ids, res[2].solution.solver, res[2].solution.impacts[0].side
+    ((2,), 'exact', 1)
+    """
+    if isinstance(model, DecoupledBaseline):
+        if baseline_options:
+            raise ParameterError("baseline_options", sorted(baseline_options), "none with a DecoupledBaseline")
+        if drive is not None and drive != model.drive:
+            raise ParameterError("drive", drive, f"{model.drive!r}, the drive of the DecoupledBaseline given")
+        stage = model
+    else:
+        if t_span is None:
+            raise ParameterError("t_span", None, "(t0, t1) [s] with t1 > t0 (required with a BaselineModel)")
+        renamed = {"baseline_method": "method", "baseline_rtol": "rtol", "baseline_atol": "atol",
+                   "baseline_t_eval": "t_eval", "baseline_y0": "y0"}
+        opts = {renamed.get(k, k): v for k, v in baseline_options.items()}
+        stage = decoupled_baseline(model, t_span, "sampled" if drive is None else drive, **opts)
+    ids = [d.pair for d in stage.model.drivers] if pairs is None else list(pairs)
+    if not ids or len(set(ids)) != len(ids):
+        raise ParameterError("pairs", pairs, "distinct unladen pairs")
+    out = []
+    for pid in ids:
+        y = y0[pid] if isinstance(y0, Mapping) else y0
+        rp = None if rattle_pairs is None else rattle_pairs.get(pid)
+        out.append(stage.solve_pair(pid, method, y, t_eval, rattle_pair=rp, interpolation=interpolation,
+                                    rtol=rtol, atol=atol, max_step=max_step))
+    return DecoupledResult(baseline=stage, pairs=tuple(out))
+
+
+# ------------------------------------------------------------------------------ the full-model layout
+def _driven(r_driving: float, r_driven: float, driving: np.ndarray, relative: np.ndarray) -> np.ndarray:
+    """Loose-gear angle, speed or acceleration from its driver's and the gap's: ``(r_b,d x_d - x_q) / r_b,g``."""
+    return (r_driving * driving - relative) / r_driven
+
+
+def simulate_decoupled(
+    transmission: Transmission,
+    speed: int,
+    pairs: tuple[int, ...] | None = None,
+    t_span: tuple[float, float] = (0.0, 1.0),
+    t_eval: ArrayLike | None = None,
+    shafts: str = "rigid",
+    n_modes: int | None = 3,
+    mesh: str = "constant",
+    method: str = "LSODA",
+    rtol: float = 1e-7,
+    atol: float | None = None,
+    max_step: float = 1e-4,
+    initial: str = "equilibrium",
+    q0: ArrayLike | None = None,
+    max_events: int = 1_000_000,
+    sample_dt: float = 1e-5,
+    baseline_method: str = "Radau",
+) -> Solution:
+    """Decoupled model (Zhao 2002, §2.5.1) laid out like the full model: :func:`solve_decoupled`, sampled drive.
+
+    The baseline (every unladen gear lumped, eq 2.19) is integrated once, its EOM acceleration sampled
+    every ``sample_dt`` and at the output times; each pair's SDOF is then solved by ``method`` from the
+    full model's default gap, driven by those samples of its driving station's ``theta_d''(t)``.
+
+    Parameters
+    ----------
+    transmission, speed, pairs, t_span, shafts, n_modes, mesh
+        As in :func:`rattle.simulation.full.simulate_full`.
+    t_eval : array_like, optional
+        Common output times [s]; default a uniform 1e-4 s grid.
+    method : str
+        SDOF method of :func:`rattle.solvers.pair_methods.solve_pair`: ``"LSODA"`` (default, the thesis's
+        ODE route, cubic spline of the samples), ``"exact"`` (piecewise-linear samples), ``"Radau"``, ...
+    rtol : float
+        Relative tolerance of the baseline and of the ODE SDOFs [-].
+    atol : float, optional
+        Absolute tolerance of the baseline (default 1e-10 rad, 1e-8 rad/s); the ODE SDOFs use
+        :data:`SDOF_ATOL` (1e-12 m, 1e-9 m/s).
+    max_step : float
+        Largest step of the ODE SDOFs [s] (further capped by the solver within contacts).
+    initial, q0
+        As in :func:`rattle.simulation.full.simulate_full_model`: baseline initial state; initial gaps [m]
+        (default the full model's static gap for ``"equilibrium"``, else 0), every ``q' = 0``.
+    max_events : int
+        Cap on the contact switches of any one pair.
+    sample_dt : float
+        Grid [s] on which the driving acceleration is sampled for the SDOFs.
+    baseline_method : str
+        ``solve_ivp`` method of the baseline (Radau by default, as in
+        :func:`rattle.simulation.baseline.simulate_baseline`).
+
+    Returns
+    -------
+    Solution
+        Same layout as :func:`rattle.simulation.full.simulate_full` for the same ``pairs`` (baseline angles,
+        loose-gear angles rebuilt as ``psi = (r_b,d theta_d - q) / r_b,g``, then speeds), so the two
+        compare column by column; ``extras`` ``alpha`` (baseline EOM and ``psi''`` from the SDOF's EOM),
+        ``q``, ``dq``, ``contact_force`` (eq 2.11), ``regime``, ``engine_torque``, ``clutch_windup``,
+        ``clutch_torque``, ``mesh_force``; ``stats["baseline_wall_time"]`` and ``stats["sdof_wall_time"]``
+        split the cost.
+
+    Examples
+    --------
+    >>> from rattle.transmission import load_transmission
+    >>> sol = simulate_decoupled(load_transmission(), 1, pairs=(2,), t_span=(0.0, 0.02), method="exact")
+    >>> sol.y.shape[1], sol.stats["dof_names"]
+    (8, ('engine', 'input', 'output', 'loose 2'))
+    """
+    if not isinstance(transmission, Transmission):
+        raise ParameterError("transmission", type(transmission).__name__, "a rattle.transmission.spec.Transmission")
+    ps = check_pairs(transmission, speed, pairs)
+    t0, t1 = check_solver_args(t_span, baseline_method, rtol, atol)
+    check_choice("method", method, SDOF_METHODS)
+    if isinstance(max_step, bool) or not isinstance(max_step, int | float) or not max_step > 0:
+        raise ParameterError("max_step", max_step, "a real > 0 s (inf allowed)")
+    if isinstance(max_events, bool) or not isinstance(max_events, int) or max_events < 1:
+        raise ParameterError("max_events", max_events, "an integer >= 1")
+    check_positive("sample_dt", sample_dt, "s")
+    check_count("sample_dt", sample_dt, (t1 - t0) / sample_dt, MAX_SAMPLES, "drive samples",
+                "a step in s (1e-5 s is the default)?")
+    if q0 is not None:
+        try:
+            q0_arr = np.asarray(q0, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError("q0", q0, f"a float or {len(ps)} initial gaps [m]") from None
+        if q0_arr.ndim > 1 or q0_arr.size not in (1, len(ps)) or not np.all(np.isfinite(q0_arr)):
+            raise ParameterError("q0", q0, f"a finite float or {len(ps)} finite initial gaps [m], one per pair")
+    if t_eval is None:
+        check_count("t_span", t_span, (t1 - t0) / 1e-4, MAX_SAMPLES, "output times (one per 0.1 ms)")
+        te = np.linspace(t0, t1, max(round((t1 - t0) / 1e-4) + 1, 2))
+    else:
+        te = check_output_times(t_eval, t0, t1)
+    full_like = build_full(transmission, speed, ps, shafts, n_modes, mesh)
+    base = build_baseline(transmission, speed, shafts, n_modes, mesh)
+    stage = decoupled_baseline(base, (t0, t1), "sampled", sample_dt=sample_dt, t_eval=te, method=baseline_method,
+                               rtol=rtol, atol=atol, initial=initial)
+    bsol = stage.solution
+    rows = np.searchsorted(bsol.t, te)
+    nb = base.n_dof
+    theta, omega, alpha = bsol.y[rows, :nb], bsol.y[rows, nb:], bsol.extras["alpha"][rows]
+    if q0 is None:
+        q_start = full_like.static_gap() if initial == "equilibrium" else np.zeros(len(ps))
+    else:
+        q_start = np.broadcast_to(np.asarray(q0, dtype=float), (len(ps),))
+    ode = {} if method == "exact" else {"rtol": rtol, "atol": SDOF_ATOL,
+                                        "max_step": None if math.isinf(max_step) else max_step}
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in ("psi", "dpsi", "ddpsi", "q", "dq", "f", "r")}
+    events = []
+    counts = {"nfev": 0, "njev": 0, "nlu": 0, "n_segments": 0}
+    t_sdof = 0.0
+    for j, pid in enumerate(ps):
+        pr = stage.solve_pair(pid, method, (float(q_start[j]), 0.0), te, **ode)
+        s, g = pr.solution, pr.gear
+        if s.t.shape != te.shape:
+            raise SolverError("SDOF output grid mismatch", {"pair": pid})
+        if len(s.events) > max_events:
+            raise SolverError(f"more than max_events = {max_events} contact switches",
+                              {"pair": pid, "n_events": len(s.events)})
+        q, dq = s.y[:, 0], s.y[:, 1]
+        cols["psi"].append(_driven(g.rb_driving, g.rb_driven, theta[:, g.dof], q))
+        cols["dpsi"].append(_driven(g.rb_driving, g.rb_driven, omega[:, g.dof], dq))
+        cols["ddpsi"].append(_driven(g.rb_driving, g.rb_driven, alpha[:, g.dof], pr.relative_acceleration))
+        cols["q"].append(q)
+        cols["dq"].append(dq)
+        cols["f"].append(pr.force)
+        cols["r"].append(np.asarray(s.extras["region"], dtype=float).reshape(-1))
+        events += [(e, pid) for e in s.events]
+        for k in counts:
+            counts[k] += int(s.stats.get(k, 0))
+        t_sdof += pr.wall
+    a = {k: np.column_stack(v) for k, v in cols.items()}
+    events.sort(key=lambda e: e[0].t)
+    windup = theta[:, base.engine_dof] - theta[:, base.hub_dof]
+    extras = {
+        "alpha": np.hstack([alpha, a["ddpsi"]]),
+        "q": a["q"], "dq": a["dq"], "contact_force": a["f"], "regime": a["r"],
+        "engine_torque": base.engine_torque.torque(te),
+        "clutch_windup": windup,
+        "clutch_torque": np.asarray(base.clutch.torque(windup), dtype=float),
+        "mesh_force": base.laden.stiffness * (theta @ base.mesh_vector),
+    }
+    bst = bsol.stats
+    stats = {"nfev": int(bst["nfev"]) + counts["nfev"], "njev": int(bst["njev"]) + counts["njev"],
+             "nlu": int(bst["nlu"]) + counts["nlu"], "n_segments": counts["n_segments"], "n_events": len(events),
+             "event_pairs": tuple(e[1] for e in events), "wall_time": stage.wall + t_sdof,
+             "baseline_wall_time": stage.wall, "sdof_wall_time": t_sdof, "pairs": ps,
+             "dof_names": full_like.dof_names}
+    return Solution(t=te, y=np.hstack([theta, a["psi"], omega, a["dpsi"]]), events=tuple(e[0] for e in events),
+                    solver=method, stats=stats, extras=extras)

@@ -1,5 +1,5 @@
 """The 4-DOF illustration model of Zhao (2002), Fig 2.11: speed 1, rigid shafts, rattle pair 2, by the
-full coupled integration or the decoupled pipeline."""
+full coupled integration or the decoupled pipeline (:mod:`rattle.simulation.decoupled`)."""
 
 from __future__ import annotations
 
@@ -34,11 +34,14 @@ def simulate_four_dof(
     transmission : Transmission
         Validated description.
     variant : {"full", "decoupled"}
-        Coupled integration (eq 2.12) or baseline-then-SDOF (eqs 2.20-2.21).
+        Coupled integration (eq 2.12) or baseline-then-SDOF (eqs 2.20-2.21): the decoupled pipeline with the
+        sampled drive, laid out like the full model by
+        :func:`rattle.simulation.decoupled.simulate_decoupled`.
     t_span, t_eval
-        [s].
+        Interval and output times [s].
     **kwargs
-        Passed to :func:`simulate_full_model` or :func:`simulate_decoupled`.
+        Passed to :func:`rattle.simulation.full.simulate_full_model` or
+        :func:`rattle.simulation.decoupled.simulate_decoupled` (e.g. ``method="exact"`` for the decoupled SDOF).
 
     Returns
     -------

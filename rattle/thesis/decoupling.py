@@ -19,20 +19,23 @@ the baseline.  Two models of one engaged speed are compared:
 
     is driven by the baseline's driving-member acceleration :math:`\ddot\theta_d(t)`.
 
-Three ways of solving the decoupled model are offered, because they cost very differently:
+The decoupled model is solved by the one pipeline of :mod:`rattle.simulation.decoupled`
+(:func:`~rattle.simulation.decoupled.decoupled_baseline`, then
+:meth:`~rattle.simulation.decoupled.DecoupledBaseline.solve_pair` per pair) in three variants, because
+they cost very differently:
 
-``"ode"``
+``"decoupled"`` (sampled drive, LSODA)
     the baseline integrated with Radau, its driving acceleration sampled on a uniform grid and
     splined, every SDOF integrated with LSODA and located, restarted contact switches
     (:func:`rattle.solvers.pair_methods.solve_pair`) — the thesis's procedure (ODE solvers for both steps);
-``"exact"``
+``"decoupled_exact"`` (sampled drive, exact SDOF)
     the same baseline samples as a :class:`~rattle.components.drives.PiecewiseLinearDrive`, every SDOF solved
     by the exact piecewise solver (:func:`rattle.solvers.exact.solve_pair_exact`);
-``"harmonic"``
+``"decoupled_harmonic"`` (harmonic drive, exact SDOF)
     no baseline integration at all: at the cruise operating point the rigid baseline is linear (the
     clutch stays in one stage), so its steady response to the engine harmonics is the frequency
     response of the linearised model, :math:`X_j = (K - \omega_j^2 M + i\omega_j C)^{-1} e_e A_j`
-    (:func:`harmonic_response`); the driving acceleration is then a
+    (:func:`~rattle.simulation.drives.harmonic_response`); the driving acceleration is then a
     :class:`~rattle.components.drives.HarmonicDrive` and the SDOF is solved exactly.  It omits the baseline's
     start-up transient, which has died out in the averaging window.
 
@@ -70,31 +73,25 @@ from typing import Any
 import numpy as np
 
 from rattle._validate import check_choice, check_positive
-from rattle.analysis.impacts import driven_gear_velocity
+from rattle.analysis.impacts import driven_gear_acceleration, driven_gear_velocity, impact_statistics
 from rattle.analysis.indices import DEFAULT_SAMPLES_PER_PERIOD, combine_rss, e1, mean_square
 from rattle.analysis.modes import classify_rattle_mode
-from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.errors import ParameterError
 from rattle.models.baseline import DrivingGear, build_baseline
 from rattle.models.full import FullModel, build_full
-from rattle.models.pair import RattlePair
-from rattle.simulation.baseline import driving_gear_motion, simulate_baseline
+from rattle.simulation.baseline import simulate_baseline
 from rattle.simulation.decoupled import (
     DRIVE_SAMPLE_DT,
-    LumpedInertia,
-    SampledDrive,
+    DecoupledPair,
     check_study_pair,
-    harmonic_response,
-    lumped_inertia,
-    rattle_pair_of,
+    decoupled_baseline,
     simulate_decoupled,
+    solve_decoupled,
 )
 from rattle.simulation.four_dof import simulate_four_dof
 from rattle.simulation.full import simulate_full_model
 from rattle.solution import ContactEvent, Solution
-from rattle.solvers.exact import solve_pair_exact
 from rattle.solvers.ode import solve_pair_ode
-from rattle.solvers.pair_methods import solve_pair
 from rattle.transmission.spec import Transmission
 
 #: Zhao (2002), Table 2.1: speed -> (pair, decoupled E1, full E1, printed ratio).
@@ -113,13 +110,77 @@ THESIS_TABLE_2_1: dict[int, tuple[int, float, float, float]] = {
 E1_METHODS = ("thesis", "uniform")
 
 
-#: Ways of solving the decoupled model (module docstring).
-DECOUPLED_SOLVERS = ("ode", "exact", "harmonic")
-
-
 #: Largest step of the full model (:func:`rattle.simulation.full.simulate_full_model` default) [s], used for the
 #: "matched" thesis-method SDOF.
 MATCHED_MAX_STEP = 1.0e-4
+
+
+# ------------------------------------------------------------------------------------ lumping (eq 2.19)
+@dataclass(frozen=True)
+class LumpedInertia:
+    """Inertia of a driving station with and without its loose gear lumped on it (eq 2.19).
+
+    Attributes
+    ----------
+    speed, pair : int
+        Engaged speed and unladen pair.
+    dof_name : str
+        Baseline DOF of the driving member (e.g. ``"input"``).
+    station_full : float
+        Inertia of that DOF in the full model, without the loose gear [kg·m²] (``I22`` of eq 2.12).
+    loose : float
+        Loose-gear inertia ``I_g`` [kg·m²] (``I44``).
+    ratio : float
+        ``r_b,driving / r_b,driven`` [-].
+    reflected : float
+        ``I_g (r_b,d / r_b,g)^2`` [kg·m²].
+    lumped : float
+        Inertia of that DOF in the decoupled (lumped) baseline [kg·m²].
+    """
+
+    speed: int
+    pair: int
+    dof_name: str
+    station_full: float
+    loose: float
+    ratio: float
+    reflected: float
+    lumped: float
+
+
+def lumped_inertia(transmission: Transmission, speed: int, pair: int | None = None) -> LumpedInertia:
+    """The driving-station inertia of the full model and of the decoupled baseline (Zhao 2002, eq 2.19).
+
+    The full model is built with only ``pair`` free (the 4-DOF model of Fig 2.11 for speed 1, pair 2),
+    so ``lumped - station_full`` is the reflected inertia of that one loose gear.
+
+    Parameters
+    ----------
+    transmission : Transmission
+    speed : int
+    pair : int, optional
+        Default: the thesis's pair of ``speed``.
+
+    Returns
+    -------
+    LumpedInertia
+
+    Examples
+    --------
+    >>> from rattle.transmission import load_transmission
+    >>> li = lumped_inertia(load_transmission(), 1, 2)
+    >>> li.dof_name, round(li.reflected / li.station_full, 3)
+    ('input', 0.078)
+    """
+    sp, p = check_study_pair(transmission, speed, pair)
+    full = build_full(transmission, sp, pairs=(p,))
+    lumped = build_baseline(transmission, sp)
+    g = full.baseline.driver(p)
+    return LumpedInertia(
+        speed=sp, pair=p, dof_name=g.dof_name, station_full=float(full.baseline.M[g.dof, g.dof]),
+        loose=g.driven_inertia, ratio=g.ratio, reflected=g.driven_inertia * g.ratio**2,
+        lumped=float(lumped.M[g.dof, g.dof]),
+    )
 
 
 # -------------------------------------------------------------------------------------- hit back
@@ -320,32 +381,26 @@ def _se(ms_g: np.ndarray, ms_f: np.ndarray) -> float:
     return float(np.std(ms_g, ddof=1) / math.sqrt(ms_g.size) / np.mean(ms_f))
 
 
-def _exact_periods(pair: RattlePair, drive: HarmonicDrive | PiecewiseLinearDrive, win: _Window,
-                   spp: int) -> tuple[np.ndarray, list[ContactEvent]]:
-    """Exact SDOF from a centred start; mean square of the driven-gear acceleration in each period.
+def _window_grid(win: _Window, spp: int) -> np.ndarray:
+    """``spp`` uniform intervals per period over the window [s]."""
+    return np.linspace(win.t_start, win.t_end, win.n_periods * spp + 1)
 
-    The solution is continued period by period from the end state of the previous one, so only one
-    period of dense output (``spp + 1`` samples of the equations-of-motion acceleration) is held.
+
+def _periods_ms(pr: DecoupledPair, win: _Window, spp: int) -> np.ndarray:
+    """Mean square of the driven-gear acceleration in each period of the window [rad²/s⁴].
+
+    ``pr`` is the pipeline's SDOF sampled on :func:`_window_grid`; the acceleration comes from the
+    equations of motion (``q''`` of the SDOF, the drive's ``theta_d''``).
     """
-    events: list[ContactEvent] = []
-    y = (0.0, 0.0)
-    if win.t_start > 0.0:
-        s0 = solve_pair_exact(pair, drive, (0.0, win.t_start), y)
-        y = (float(s0.y[-1, 0]), float(s0.y[-1, 1]))
-        events += s0.events
-    ms = []
-    me, r1, r2 = pair.effective_mass, pair.base_radius_driving, pair.base_radius_driven
+    s, rp = pr.solution, pr.rattle_pair
+    _, a_g = driven_gear_acceleration(s, pr.driving_acceleration, r_driving=rp.base_radius_driving,
+                                      r_driven=rp.base_radius_driven, q_ddot=pr.relative_acceleration)
+    out = []
     for k in range(win.n_periods):
-        ta = win.t_start + k * win.period
-        tb = ta + win.period
-        grid = np.linspace(ta, tb, spp + 1)
-        s = solve_pair_exact(pair, drive, (ta, tb), y, t_eval=grid)
-        a_g = (r1 * s.extras["driving_acceleration"] - (s.extras["drive"] - s.extras["force"] / me)) / r2
-        ms.append(mean_square(grid, a_g, period=win.period, t_start=ta, kind="acceleration",
-                              samples_per_period=spp))
-        y = (float(s.y[-1, 0]), float(s.y[-1, 1]))
-        events += s.events
-    return np.array(ms), events
+        rows = slice(k * spp, (k + 1) * spp + 1)
+        out.append(mean_square(s.t[rows], a_g[rows], period=win.period, t_start=win.t_start + k * win.period,
+                               kind="acceleration", samples_per_period=spp))
+    return np.array(out)
 
 
 def _pair_events(sol: Solution, pair: int) -> tuple[ContactEvent, ...]:
@@ -356,14 +411,12 @@ def _pair_events(sol: Solution, pair: int) -> tuple[ContactEvent, ...]:
 
 
 def _impacts(events: Sequence[ContactEvent], win: _Window) -> dict[str, Any]:
-    ent = [e for e in events if e.entered and win.t_start <= e.t < win.t_end]
-    speeds = [abs(e.velocity) for e in ent]
-    mode = classify_rattle_mode(list(events), period=win.period, t_span=(win.t_start, win.t_end))
+    span = (win.t_start, win.t_end)
+    st = impact_statistics(list(events), t_span=span)
+    mode = classify_rattle_mode(list(events), period=win.period, t_span=span)
     return {
-        "impacts_per_period": len(ent) / win.n_periods,
-        "drive": sum(1 for e in ent if e.side > 0), "coast": sum(1 for e in ent if e.side < 0),
-        "mean_impact_speed": float(np.mean(speeds)) if speeds else 0.0,
-        "mode": mode.label,
+        "impacts_per_period": st.n_impacts / win.n_periods, "drive": st.drive.n, "coast": st.coast.n,
+        "mean_impact_speed": 0.0 if st.total.mean is None else st.total.mean, "mode": mode.label,
     }
 
 
@@ -417,8 +470,9 @@ class SpeedComparison:
         E1 the reported gear would have if it were locked to its driver (no rattle):
         ``(r_b,d/r_b,g)^2 <theta_d''^2>/<theta_f''^2>`` from the steady frequency response [-].
     wall : dict
-        Solve times [s]: ``full`` (all pairs coupled), ``baseline`` (lumped, Radau, sampled drive),
-        ``sdof_ode``, ``sdof_exact`` (all pairs), ``harmonic`` (frequency response + exact SDOFs).
+        Solve times [s]: ``full`` (all pairs coupled), ``baseline`` (stage 1 of the decoupled pipeline:
+        lumped, Radau, sampled drive), ``sdof_ode``, ``sdof_exact`` (stage 2, all pairs, without dense
+        output), ``harmonic`` (both stages: frequency response + exact SDOFs).
     """
 
     speed: int
@@ -546,29 +600,24 @@ def compare_speed(
         store("full", pid, _per_period_ms(sf.t, sig.v_g, win, spp), ms_f_full)
         imp["full"][pid] = _impacts(_pair_events(sf, pid), win)
 
-    # ---- decoupled baseline (lumped loose gears): sampled driving accelerations
+    # ---- decoupled (the pipeline): lumped baseline, sampled driving accelerations
     base = build_baseline(transmission, sp)
-    te = np.linspace(0.0, win.t_end, math.ceil(win.t_end / DRIVE_SAMPLE_DT) + 1)
-    w0 = time.perf_counter()
-    sb = simulate_baseline(base, span, t_eval=te)
-    wall["baseline"] = time.perf_counter() - w0
+    stage = decoupled_baseline(base, span, "sampled", sample_dt=DRIVE_SAMPLE_DT)
+    wall["baseline"] = stage.wall
+    sb = stage.solution
     sn = simulate_baseline(base, span)  # native grid: the flywheel signal of the thesis method
     n0 = base.n_dof
     v_f_base = sb.y[:, n0 + base.engine_dof]
     ms_f_base = _per_period_ms(sb.t, v_f_base, win, spp)
-    hr = harmonic_response(base)
-    ms_f_harm = np.full(n_periods, hr.mean_square_acceleration(base.engine_dof))
+    grid_x = _window_grid(win, spp_x)
     wall["sdof_ode"] = wall["sdof_exact"] = 0.0
     e1_matched = math.nan
     for pid in pairs:
-        g = base.driver(pid)
-        rp = rattle_pair_of(g)
-        mo = driving_gear_motion(sb, base, pid)
-        # LSODA SDOF, solve_pair defaults
-        w0 = time.perf_counter()
-        so = solve_pair(rp, SampledDrive(mo.t, mo.alpha), span, (0.0, 0.0), method="LSODA")
-        wall["sdof_ode"] += time.perf_counter() - w0
-        _, v_g = driven_gear_velocity(so, mo.velocity, r_driving=g.rb_driving, r_driven=g.rb_driven)
+        po = stage.solve_pair(pid, "LSODA")  # cubic spline of the samples, solve_pair defaults
+        wall["sdof_ode"] += po.wall
+        so, rp = po.solution, po.rattle_pair
+        radii = {"r_driving": rp.base_radius_driving, "r_driven": rp.base_radius_driven}
+        _, v_g = driven_gear_velocity(so, po.motion.velocity, **radii)
         sig = _Signals(so.t, v_g, sn.t, sn.y[:, n0 + base.engine_dof])
         e1s["decoupled"]["thesis"][pid] = _e1_window(sig, win, "thesis")
         sig_u = _Signals(so.t, v_g, sb.t, v_f_base)
@@ -576,37 +625,34 @@ def compare_speed(
         store("decoupled", pid, _per_period_ms(so.t, v_g, win, spp), ms_f_base)
         imp["decoupled"][pid] = _impacts(so.events, win)
         if pid == p:  # the thesis method again, the SDOF on the full model's step limits
-            sm = solve_pair_ode(rp, SampledDrive(mo.t, mo.alpha), span, (0.0, 0.0), method="LSODA", rtol=rtol,
+            sm = solve_pair_ode(rp, po.drive, span, (0.0, 0.0), method="LSODA", rtol=rtol,
                                 max_step=MATCHED_MAX_STEP, contact_step_fraction=1.0)
-            _, v_m = driven_gear_velocity(sm, mo.velocity, r_driving=g.rb_driving, r_driven=g.rb_driven)
+            _, v_m = driven_gear_velocity(sm, po.motion.velocity, **radii)
             e1_matched = _e1_window(_Signals(sm.t, v_m, sn.t, sn.y[:, n0 + base.engine_dof]), win, "thesis")
-        # exact SDOF on the same (piecewise-linear) samples
-        drive_pl = PiecewiseLinearDrive(mo.t, mo.alpha)
-        w0 = time.perf_counter()
-        solve_pair_exact(rp, drive_pl, span, (0.0, 0.0))
-        wall["sdof_exact"] += time.perf_counter() - w0
-        ms_g, events = _exact_periods(rp, drive_pl, win, spp_x)
+        # exact SDOF on the same samples (piecewise linear); timed without output, then sampled on the window
+        wall["sdof_exact"] += stage.solve_pair(pid, "exact").wall
+        pe = stage.solve_pair(pid, "exact", t_eval=grid_x)
+        ms_g = _periods_ms(pe, win, spp_x)
         e1s["decoupled_exact"]["uniform"][pid] = float(np.mean(ms_g) / np.mean(ms_f_base))
         store("decoupled_exact", pid, ms_g, ms_f_base)
-        imp["decoupled_exact"][pid] = _impacts(events, win)
+        imp["decoupled_exact"][pid] = _impacts(pe.solution.events, win)
 
     # ---- decoupled, harmonic drive (steady frequency response) + exact SDOF
     w0 = time.perf_counter()
-    hr = harmonic_response(base)
-    for pid in pairs:
-        g = base.driver(pid)
-        solve_pair_exact(rattle_pair_of(g), hr.acceleration_drive(g.dof), span, (0.0, 0.0))
+    harm = solve_decoupled(base, span, pairs, "harmonic", "exact")
     wall["harmonic"] = time.perf_counter() - w0
+    hr = harm.baseline.response
+    ms_f_harm = np.full(n_periods, hr.mean_square_acceleration(base.engine_dof))
     gf = fm.baseline.driver(p)
     x_ratio = gf.driven_inertia * gf.ratio**2 / float(fm.baseline.M[gf.dof, gf.dof])
     gd = base.driver(p)
     e1_locked = gd.ratio**2 * hr.mean_square_acceleration(gd.dof) / hr.mean_square_acceleration(base.engine_dof)
     for pid in pairs:
-        g = base.driver(pid)
-        ms_g, events = _exact_periods(rattle_pair_of(g), hr.acceleration_drive(g.dof), win, spp_x)
+        ph = harm.baseline.solve_pair(pid, "exact", t_eval=grid_x)
+        ms_g = _periods_ms(ph, win, spp_x)
         e1s["decoupled_harmonic"]["uniform"][pid] = float(np.mean(ms_g) / ms_f_harm[0])
         store("decoupled_harmonic", pid, ms_g, ms_f_harm)
-        imp["decoupled_harmonic"][pid] = _impacts(events, win)
+        imp["decoupled_harmonic"][pid] = _impacts(ph.solution.events, win)
     return SpeedComparison(
         speed=sp, pair=p, pairs=pairs, period=win.period, window=(win.t_start, win.t_end), n_periods=n_periods,
         settle_periods=settle_periods, e1=e1s, e1_thesis_matched=e1_matched, se=ses, per_period=per,
@@ -732,12 +778,16 @@ def time_models(transmission: Transmission, speed: int = 1, t_end: float = 1.0, 
     each solver's own grid.  Keys:
 
     * ``full`` — :func:`rattle.simulation.full.simulate_full_model` (coupled, contact events and restarts);
-    * ``decoupled_package`` — :func:`rattle.simulation.decoupled.simulate_decoupled` (Radau baseline with dense output,
-      LSODA SDOFs on the full model's step limits, output every 1e-4 s);
-    * ``baseline`` — the lumped baseline alone (Radau, driving acceleration sampled every 1e-4 s);
-    * ``sdof_ode`` — the SDOFs with :func:`rattle.solvers.pair_methods.solve_pair` (LSODA, defaults) on those samples;
-    * ``sdof_exact`` — the SDOFs with the exact solver on the same samples (piecewise-linear drive);
-    * ``harmonic`` — frequency response of the linearised baseline + exact SDOFs (no integration).
+    * ``decoupled_package`` — :func:`rattle.simulation.decoupled.simulate_decoupled` (the pipeline laid out like
+      the full model: Radau baseline sampled every 1e-5 s, LSODA SDOFs on the full model's step limits,
+      output every 1e-4 s);
+    * ``baseline`` — stage 1 of the pipeline, sampled: the lumped baseline alone (Radau, driving
+      acceleration sampled every 1e-4 s, :func:`rattle.simulation.decoupled.decoupled_baseline`);
+    * ``sdof_ode`` — stage 2 on those samples with LSODA (:func:`rattle.solvers.pair_methods.solve_pair`
+      defaults, cubic spline of the samples);
+    * ``sdof_exact`` — stage 2 on the same samples with the exact solver (piecewise-linear drive);
+    * ``harmonic`` — both stages with the harmonic drive: frequency response of the linearised baseline
+      + exact SDOFs (no integration).
 
     Parameters
     ----------
@@ -765,29 +815,22 @@ def time_models(transmission: Transmission, speed: int = 1, t_end: float = 1.0, 
     out = {"full": _best(lambda: simulate_full_model(fm, span), repeats)}
     out["decoupled_package"] = _best(lambda: simulate_decoupled(transmission, sp, ps, span), repeats)
     base = build_baseline(transmission, sp)
-    te = np.linspace(0.0, t_end, math.ceil(t_end / DRIVE_SAMPLE_DT) + 1)
-    holder: dict[str, Solution] = {}
+    holder: dict[str, Any] = {}
 
     def run_base() -> None:
-        holder["sb"] = simulate_baseline(base, span, t_eval=te)
+        holder["stage"] = decoupled_baseline(base, span, "sampled", sample_dt=DRIVE_SAMPLE_DT)
 
     out["baseline"] = _best(run_base, repeats)
-    sb = holder["sb"]
-    motions = {p: driving_gear_motion(sb, base, p) for p in ps}
-    rps = {p: rattle_pair_of(base.driver(p)) for p in ps}
+    stage = holder["stage"]
 
     def run_ode() -> None:
-        for p in ps:
-            solve_pair(rps[p], SampledDrive(motions[p].t, motions[p].alpha), span, method="LSODA")
+        solve_decoupled(stage, pairs=ps, method="LSODA")
 
     def run_exact() -> None:
-        for p in ps:
-            solve_pair_exact(rps[p], PiecewiseLinearDrive(motions[p].t, motions[p].alpha), span)
+        solve_decoupled(stage, pairs=ps, method="exact")
 
     def run_harmonic() -> None:
-        hr = harmonic_response(base)
-        for p in ps:
-            solve_pair_exact(rps[p], hr.acceleration_drive(base.driver(p).dof), span)
+        solve_decoupled(base, span, ps, "harmonic", "exact")
 
     out["sdof_ode"] = _best(run_ode, repeats)
     out["sdof_exact"] = _best(run_exact, repeats)

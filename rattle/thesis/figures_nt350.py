@@ -1,4 +1,6 @@
-"""Figure layouts of the NT350 chapter (Zhao 2002, ch. 4): traces, rows, rattle panels, bars."""
+"""Figures of the NT350 chapters (Zhao 2002, chs. 4 and 5): generic layouts (traces, rows, rattle panels, bars)
+and one function per figure of ``notebooks/ch4_nt350`` and ``notebooks/ch5_parametric``, drawn from the records
+of :mod:`rattle.thesis.nt350`."""
 
 from __future__ import annotations
 
@@ -87,3 +89,137 @@ def plot_bars(labels: Sequence[str], groups: Mapping[str, Sequence[float]], ylab
     ax.grid(alpha=0.3, axis="y")
     return fig, ax
 
+
+
+# ------------------------------------------------------------------------------ the figures of the chapter
+def plot_rigid_vs_flexible(baselines):
+    """Figs 4.1/4.2: pair-2 pinion speed of the speed-1 baseline, flexible against rigid shafts."""
+    m = baselines.motion
+    return plot_traces(baselines.t, {"flexible shafts (29 DOF, 3 modes)": m["flexible"][2].omega,
+                                     "rigid shafts (3 DOF)": m["rigid"][2].omega},
+                       r"pair-2 pinion speed $\dot\theta$ [rad/s]",
+                       title="speed 1 baseline: driving pinion of pair 2", styles=["-", "--"])
+
+
+def plot_two_contact_ratios(cases):
+    """Figs 4.3/4.4: the synthesised mesh stiffness of two contact ratios, two mesh periods each."""
+    from rattle.viz.plots import plot_mesh_stiffness
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), layout="constrained", sharey=True)
+    for ax, m in zip(axes, cases.values(), strict=True):
+        plot_mesh_stiffness(m, n_periods=2, ax=ax)
+        ax.set_title(rf"$\varepsilon$ = {m.eps:.2f}: ripple {m.ripple():.0%}", fontsize=10)
+    return fig, axes
+
+
+def plot_laden_mesh(study):
+    """Figs 4.5/4.6: output-shaft angle and speed with the mean and the synthesised laden stiffness."""
+    out = study["out"]
+    return plot_rows(study["t"], [
+        ("output angle [rad]", {"constant": out["constant"][0], "time-varying": out["time-varying"][0]}),
+        ("output speed [rad/s]", {"constant": out["constant"][1], "time-varying": out["time-varying"][1]}),
+        ("speed difference [rad/s]", {"time-varying - constant": out["time-varying"][1] - out["constant"][1]}),
+    ], title="speed 1 baseline, output shaft: constant vs time-varying laden mesh")
+
+
+def plot_driving_gears(study):
+    """Figs 4.9/4.10: angle deviation and speed fluctuation of the driving gears of pairs 2-5."""
+    fl, dev, vel = study["motion"], study["dev"], study["vel"]
+    return plot_rows(study["t"], [
+        ("angle deviation [mrad]", {f"pair {p} ({fl[p].dof_name})": 1e3 * dev[p] for p in fl}),
+        ("speed fluctuation [rad/s]", {f"pair {p}": vel[p] for p in fl}),
+    ], title="speed 1, flexible baseline: driving gears of the unladen pairs")
+
+
+def plot_rattle_pair(rattle, pair: int):
+    """Figs 4.11-4.14: the decoupled rattle response of one pair of the first speed."""
+    dec, j, g = rattle.solution, rattle.pairs.index(pair), rattle.gear_of[pair]
+    excitation = g.rb_driving * dec.extras["alpha"][:, g.dof]
+    return plot_rattle_panels(dec.t, dec.extras["q"][:, j], dec.extras["dq"][:, j], excitation,
+                              dec.extras["contact_force"][:, j], g.backlash,
+                              f"speed 1, pair {pair}: decoupled model, stiff ODE ({rattle.res[pair]['mode']})")
+
+
+def plot_e1_bars(rattle, magnitude, thesis_range=(0.35, 0.87)):
+    """E1 per pair of the first speed, five ways, on a log axis with the thesis range shaded."""
+    pairs, res = rattle.pairs, rattle.res
+    fig, ax = plot_bars([f"pair {p}" for p in pairs],
+                        {"E1 uniform": [res[p]["e1_uniform"] for p in pairs],
+                         "E1 thesis way": [res[p]["e1_thesis"] for p in pairs],
+                         "sqrt form": [res[p]["e1_rms_form"] for p in pairs],
+                         "flywheel-alone reference": [magnitude["e1_flywheel_alone_reference"][str(p)] for p in pairs],
+                         "driving gear": [magnitude["driving_gear_e1"][str(p)] for p in pairs]},
+                        "index [-]", log=True, title="speed 1: E1 per pair (thesis range 0.35-0.87 shaded)")
+    ax.axhspan(*thesis_range, color="0.85", zorder=0)
+    ax.set_ylim(0.2, 3e4)
+    ax.legend(fontsize=7, ncol=3, loc="upper center")
+    return fig, ax
+
+
+def plot_unladen_mesh(study):
+    """Figs 4.7/4.8: pair 2 with the harmonic drive, mean against synthesised unladen stiffness."""
+    runs = study["runs"]
+    return plot_rows(study["t"], [
+        ("q [mm]", {k: 1e3 * v["sol"].y[:, 0] for k, v in runs.items()}),
+        ("contact force [N]", {k: v["sol"].extras["force"] for k, v in runs.items()}),
+    ], title=f"pair 2, harmonic drive: mean vs synthesised unladen stiffness (ripple {study['numbers']['ripple']:.0%})")
+
+
+def plot_fet_vs_ode(study):
+    """Figs 4.15-4.18: q of pair 2 by FET, by Radau with event restarts and exactly; the differences."""
+    fet, ode, ref, fine, b = (study[k] for k in ("fet", "ode", "ref", "fine", "b"))
+    grid = fet.t
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(6.4, 4.6), layout="constrained")
+    axes[0].plot(fine.t, 1e3 * fine.y[:, 0], color="0.6", lw=2.5, label="exact")
+    axes[0].plot(grid, 1e3 * ode.y[:, 0], "C1-", lw=1.0, label="Radau + events")
+    axes[0].plot(grid, 1e3 * fet.y[:, 0], "C0.", ms=2.5, label="FET (element ends)")
+    axes[0].set_ylabel("q [mm]")
+    axes[0].legend(fontsize=8)
+    axes[1].semilogy(grid, np.maximum(np.abs(fet.y[:, 0] - ref.y[:, 0]) / b, 1e-16), "C0", lw=0.8, label="FET - exact")
+    axes[1].semilogy(grid, np.maximum(np.abs(ode.y[:, 0] - ref.y[:, 0]) / b, 1e-16), "C1", lw=0.8,
+                     label="Radau - exact")
+    axes[1].set_ylabel("|difference| / b")
+    axes[1].set_xlabel("time [s]")
+    axes[1].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return fig, axes
+
+
+# ------------------------------------------------------------------------------ chapter 5
+def plot_modes(m):
+    """Figs 5.1-5.3: two settled modes (first three periods shown) and a start from rest, q against time."""
+    b0 = m["backlash"]
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.0), layout="constrained")
+    for ax, (name, r) in zip(axes[:2], m["runs"].items(), strict=False):
+        sel = r.t <= r.t[0] + 3 * r.period
+        ax.plot(r.t[sel], r.q[sel] * 1e6, lw=0.8)
+        for y in (b0, -b0):
+            ax.axhline(y * 1e6, color="k", ls="--", lw=0.7)
+        ax.set_title(f"{name}: classified {r.mode!r}, {r.n_drive} drive / {r.n_coast} coast impacts", fontsize=9)
+        ax.set_ylabel("q [um]")
+    start = m["start"]
+    axes[2].plot(start.t, start.y[:, 0] * 1e6, lw=0.8)
+    for y in (b0, -b0):
+        axes[2].axhline(y * 1e6, color="k", ls="--", lw=0.7)
+    axes[2].set_title("from rest, rigid-estimate drive 325 sin(38.8 t) rad/s²: per-period modes "
+                      + ", ".join(m["per_period"].labels[:3]) + ", ...", fontsize=9)
+    axes[2].set_ylabel("q [um]")
+    axes[2].set_xlabel("time [s]")
+    return fig, axes
+
+
+def plot_sweeps(s):
+    """Figs 5.4/5.5: E1 against drag torque for three backlash values, and against backlash at zero drag."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.0, 3.6), layout="constrained")
+    for k, rows in s["drag_rows"].items():
+        ax1.semilogy(s["drags"], [r.values["e1"] for r in rows], ".-", label=f"backlash {k}")
+    ax1.set_xlabel("drag torque [N m]")
+    ax1.set_ylabel("E1 [-]")
+    ax1.legend(fontsize=8)
+    ax1.grid(alpha=0.3, which="both")
+    ax2.plot(s["back_grid"] / s["b0"] * 100, [r.values["e1"] for r in s["back_rows"]], ".-")
+    ax2.set_xlabel("backlash [% of 1.25e-4 m]")
+    ax2.set_ylabel("E1 [-] (drag 0)")
+    ax2.grid(alpha=0.3)
+    return fig, (ax1, ax2)

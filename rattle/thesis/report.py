@@ -5,7 +5,7 @@ its figures and ledger rows through it, and calls :meth:`Report.write` at the
 end.  Files written to ``output_dir``:
 
 * ``numbers.json`` -- nested dict of key numbers (compared with baselines by
-  ``tests/test_regression.py`` with per-quantity tolerances);
+  ``tools/regression.py`` with the tolerance class of each quantity, ``tests/baselines/tolerances.toml``);
 * ``<figure>.png`` -- each figure (compared by image RMS);
 * ``<table>.json`` -- named tables (e.g. ``table2_1.json``), regression-compared like the numbers
   under the key prefix ``<table>.``;
@@ -18,12 +18,22 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from rattle.thesis.ledger import LedgerRow, rows_to_json
+
+
+def _merge(into: dict, new: dict) -> None:
+    """Merge the nested dict ``new`` into ``into`` (new values win)."""
+    for k, v in new.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            _merge(into[k], v)
+        else:
+            into[k] = v
 
 
 def _plain(value: Any) -> Any:
@@ -71,8 +81,22 @@ class Report:
         self.timings: dict[str, float] = {}
 
     def add(self, key: str, value: Any) -> Any:
-        """Record a key number (or nested dict / list of numbers); returns ``value``."""
-        self.numbers[key] = _plain(value)
+        """Record a key number (or nested dict / list of numbers); returns ``value``.
+
+        A dotted ``key`` (``"shafts.rms_rel_diff"``) sets one entry of a nested dict, and a dict added under
+        an existing dict is merged into it, so a quantity can be recorded where it is computed.
+        """
+        *parents, leaf = key.split(".")
+        node = self.numbers
+        for name in parents:
+            node = node.setdefault(name, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"{key!r}: {name!r} already holds a number, not a dict")
+        new = _plain(value)
+        if isinstance(new, dict) and isinstance(node.get(leaf), dict):
+            _merge(node[leaf], new)
+        else:
+            node[leaf] = new
         return value
 
     def table(self, name: str, data: Any) -> Any:
@@ -95,11 +119,22 @@ class Report:
         return path
 
     def row(self, id: str, computed: str, thesis: str, ours: str, verdict: tuple[str, str]) -> LedgerRow:
-        """Add a ledger row; ``verdict`` is the (verdict, reason) pair of a helper in :mod:`rattle.thesis.ledger`."""
+        """Add a ledger row without a thesis level (legacy form); ``verdict`` is the (verdict, reason) pair of
+        :func:`rattle.thesis.ledger.verdict_claim` or :func:`~rattle.thesis.ledger.verdict_close`.
+
+        Chapters use :meth:`rattle.thesis.chapter.Chapter.result`, which computes the verdict from a test and
+        the factor ours/thesis.
+        """
         r = LedgerRow(id=id, computed=computed, thesis=thesis, ours=ours, verdict=verdict[0], reason=verdict[1],
                       notebook=self.notebook)
         self.rows.append(r)
         return r
+
+    def add_row(self, row: LedgerRow) -> LedgerRow:
+        """Add a computed ledger row (e.g. from :func:`rattle.thesis.ledger.make_row`), tagged with this notebook."""
+        row = replace(row, notebook=self.notebook)
+        self.rows.append(row)
+        return row
 
     def write(self) -> Path:
         """Write ``numbers.json`` and ``ledger.json``; return the output directory."""

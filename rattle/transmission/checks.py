@@ -141,3 +141,15 @@ def stiffness_choice(t: Table, key: str) -> str | float:
         return v
     return check_real_in(t.name(key), v, allowed, 0.0, None, True, False)
 
+
+
+#: Allowed ranges of the per-pair fields that :meth:`~rattle.transmission.Transmission.replace_pair` may change:
+#: ``(lo, hi, lo_open, hi_open, unit)``, the same as the loader applies to the file (one source of truth).
+PAIR_FIELD_RANGES: dict[str, tuple[float, float | None, bool, bool, str]] = {
+    "backlash": (0.0, 1e-3, False, False, "m"),
+    "drag_torque": (0.0, 100.0, False, False, "N·m"),
+    "laden_stiffness": (0.0, None, True, False, "N/m"),
+    "unladen_stiffness": (0.0, None, True, False, "N/m"),
+    "inertia_input": (0.0, None, False, False, "kg·m²"),
+    "inertia_output": (0.0, None, False, False, "kg·m²"),
+}

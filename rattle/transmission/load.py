@@ -14,7 +14,7 @@ from typing import Any
 
 from rattle.components.mesh import cai_coefficient, iso6336_mean_stiffness
 from rattle.errors import ParameterError
-from rattle.transmission.checks import DEG, MM, Table, check_real_in, stiffness_choice
+from rattle.transmission.checks import DEG, MM, PAIR_FIELD_RANGES, Table, check_real_in, stiffness_choice
 from rattle.transmission.spec import (
     CENTRE_DISTANCE_RTOL,
     SHAFTS,
@@ -38,14 +38,38 @@ def default_transmission_path() -> Path:
     return Path(str(resources.files("rattle") / "data" / "nt350.toml"))
 
 
+def _check_path(path: Any) -> Path:
+    """``path`` as a Path to an existing regular file, or ParameterError naming ``path``."""
+    if path is None:
+        return default_transmission_path()
+    if not isinstance(path, str | Path):
+        raise ParameterError("path", path, "a file name (str or pathlib.Path) of a TOML description, not "
+                                           f"a {type(path).__name__}")
+    p = Path(path)
+    if p.is_dir():
+        raise ParameterError("path", str(p), "a TOML file, not a directory")
+    if not p.is_file():
+        raise ParameterError("path", str(p), "an existing TOML file")
+    return p
+
+
 def read_transmission_dict(path: str | Path | None = None) -> dict[str, Any]:
-    """The raw TOML content of a description (default: the shipped file) as a dict."""
-    p = default_transmission_path() if path is None else Path(path)
+    """The raw TOML content of a description (default: the shipped file) as a dict.
+
+    Raises
+    ------
+    ParameterError
+        ``path`` is not a file name, is missing or a directory, cannot be read, is not UTF-8 text or not
+        valid TOML.
+    """
+    p = _check_path(path)
     try:
-        with open(p, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ParameterError("path", str(p), "an existing TOML file") from None
+        text = p.read_bytes().decode("utf-8")
+        return tomllib.loads(text)
+    except UnicodeDecodeError as exc:
+        raise ParameterError("path", str(p), f"a UTF-8 text file (byte {exc.start} is not UTF-8)") from None
+    except OSError as exc:
+        raise ParameterError("path", str(p), f"a readable file ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("path", str(p), f"a valid TOML file ({exc})") from None
 
@@ -76,7 +100,7 @@ def load_transmission(path: str | Path | None = None) -> Transmission:
     >>> tr.speed(1).laden.pair, [r.pair for r in tr.speed(1).unladen]
     (1, [2, 3, 4, 5])
     """
-    p = default_transmission_path() if path is None else Path(path)
+    p = _check_path(path)
     return transmission_from_dict(read_transmission_dict(p), source=str(p))
 
 
@@ -170,8 +194,10 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> T
                 inertia[m] = t.real(f"inertia_{m}", "kg·m² (loose member)", lo=0.0, lo_open=True)
             else:
                 inertia[m] = t.real(f"inertia_{m}", "kg·m²", lo=0.0)
-        backlash = t.real("backlash", "m", lo=0.0, hi=1e-3, default=backlash0)
-        drag = t.real("drag_torque", "N·m", lo=0.0, hi=100.0, default=drag0)
+        lo_b, hi_b, _, _, unit_b = PAIR_FIELD_RANGES["backlash"]
+        lo_d, hi_d, _, _, unit_d = PAIR_FIELD_RANGES["drag_torque"]
+        backlash = t.real("backlash", unit_b, lo=lo_b, hi=hi_b, default=backlash0)
+        drag = t.real("drag_torque", unit_d, lo=lo_d, hi=hi_d, default=drag0)
         t.done()
         geo = pair_geometry(z1, z2, mn, beta, bw, alpha_n, ha, hf)
         if abs(geo.centre_distance - centre_distance) > CENTRE_DISTANCE_RTOL * centre_distance:

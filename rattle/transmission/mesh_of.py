@@ -30,6 +30,8 @@ def pair_mesh_stiffness(
     -------
     MeshStiffness
     """
+    if not isinstance(pair, GearPair):
+        raise ParameterError("pair", pair, "a rattle.transmission.GearPair (e.g. Transmission.pair(2))")
     if target_mean == "laden":
         target = pair.laden_stiffness
     elif target_mean == "unladen":

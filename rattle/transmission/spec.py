@@ -43,8 +43,9 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from rattle._validate import check_int
 from rattle.errors import ParameterError
-from rattle.transmission.checks import check_real_in
+from rattle.transmission.checks import PAIR_FIELD_RANGES, check_real_in, range_text
 
 #: The two shafts of a two-shaft transaxle; a pair member is named by the shaft it sits on.
 SHAFTS = ("input", "output")
@@ -614,18 +615,12 @@ class Transmission:
         return len(self.pairs)
 
     def check_speed(self, speed: Any) -> int:
-        """Return ``speed`` if it is an integer in ``1..n_speeds``, else raise ParameterError."""
-        n = self.n_speeds
-        if isinstance(speed, bool) or not isinstance(speed, int) or not 1 <= speed <= n:
-            raise ParameterError("speed", speed, f"an integer in 1..{n}")
-        return speed
+        """Return ``speed`` as an int if it is an integer (Python or numpy) in ``1..n_speeds``, else raise."""
+        return check_int("speed", speed, 1, self.n_speeds)
 
     def pair(self, pair_id: Any) -> GearPair:
-        """The pair with id ``pair_id`` (1..n)."""
-        n = self.n_speeds
-        if isinstance(pair_id, bool) or not isinstance(pair_id, int) or not 1 <= pair_id <= n:
-            raise ParameterError("pair", pair_id, f"an integer in 1..{n}")
-        return self.pairs[pair_id - 1]
+        """The pair with id ``pair_id`` (an integer, Python or numpy, in 1..n)."""
+        return self.pairs[check_int("pair", pair_id, 1, self.n_speeds) - 1]
 
     def shaft(self, name: str) -> ShaftSpec:
         """``input_shaft`` or ``output_shaft`` by name."""
@@ -716,14 +711,14 @@ class Transmission:
         """
         import dataclasses
 
-        allowed = ("backlash", "drag_torque", "laden_stiffness", "unladen_stiffness", "inertia_input",
-                   "inertia_output")
         p = self.pair(pair_id)
         for k, v in changes.items():
-            if k not in allowed:
-                raise ParameterError(k, v, "one of " + ", ".join(allowed))
-            lo_open = k in ("laden_stiffness", "unladen_stiffness") or k == f"inertia_{p.loose}"
-            check_real_in(f"pairs[{pair_id - 1}].{k}", v, ">= 0" if not lo_open else "> 0", 0.0, None, lo_open, False)
+            if k not in PAIR_FIELD_RANGES:
+                raise ParameterError(k, v, "one of " + ", ".join(PAIR_FIELD_RANGES))
+            lo, hi, lo_open, hi_open, unit = PAIR_FIELD_RANGES[k]
+            lo_open = lo_open or k == f"inertia_{p.loose}"  # a loose member needs an inertia > 0
+            check_real_in(f"pairs[{p.id - 1}].{k}", v, range_text(lo, hi, lo_open, hi_open, unit), lo, hi,
+                          lo_open, hi_open)
         newp = dataclasses.replace(p, **{k: float(v) for k, v in changes.items()})
         pairs = tuple(newp if q.id == pair_id else q for q in self.pairs)
         return dataclasses.replace(self, pairs=pairs)

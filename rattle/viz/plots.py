@@ -208,3 +208,35 @@ def plot_contact_regimes(solution, half_backlash: float, t_window: tuple[float, 
         ax.grid(alpha=0.3)
     return fig, axes
 
+
+
+def plot_perturbation_growth(growth, period: float):
+    """Worst-case growth ``|Δq|_max / δ`` of an initial perturbation against time in drive periods (log axis).
+
+    ``growth`` is a :class:`rattle.analysis.sensitivity.PerturbationGrowth`; ``period`` the drive period [s].
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 3.2), layout="constrained")
+    ax.semilogy(growth.t / period, np.maximum(growth.growth, 1.0))
+    ax.set_xlabel("time [drive periods]")
+    ax.set_ylabel(r"growth $|\Delta q|_{\max}/\delta$")
+    ax.grid(alpha=0.3, which="both")
+    return fig, ax
+
+
+def plot_engine_torque_explorer(frequency: float = 38.8):
+    """An ipywidgets explorer of the engine torque: sliders for the mean and the fluctuation amplitude [N·m].
+
+    Returns the ``ipywidgets.interactive`` widget (its static state renders in the book; Python callbacks need a
+    running kernel).
+    """
+    import ipywidgets as widgets
+
+    def redraw(mean=150.0, amplitude=40.0):
+        plot_engine_torque(EngineTorque(mean=mean, amplitudes=(amplitude,), frequencies=(frequency,)), n_samples=361)
+        plt.show()
+
+    return widgets.interactive(
+        redraw,
+        mean=widgets.FloatSlider(value=150.0, min=10.0, max=200.0, step=5.0, description="mean [N·m]"),
+        amplitude=widgets.FloatSlider(value=40.0, min=0.0, max=80.0, step=2.0, description="amp. [N·m]"),
+    )
