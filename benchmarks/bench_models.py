@@ -4,7 +4,9 @@ Zhao (2002), §2.5.2, says the decoupled model turns hours of computing into min
 times, best of N, ``rattle.simulate_full`` and ``rattle.simulate_decoupled`` (baseline with the
 unladen gears lumped, then one rattle SDOF per unladen pair) over the same 1 s from the static
 operating point, for rigid and flexible (3-mode) shafts and for the 4-DOF model of Fig 2.11, and
-prints the ratio full / decoupled with the contact-switch counts.
+prints the ratio full / decoupled with the contact-switch counts.  The full model runs on the shared
+event-restart integrator (:mod:`rattle.solvers.piecewise`); its restarts, right-hand-side calls and
+recovered excursions (switches hidden inside one step) are printed too.
 
 Usage::
 
@@ -15,10 +17,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
-from rattle import load_transmission, simulate_decoupled, simulate_four_dof, simulate_full
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:  # this checkout's rattle, not an installed one
+    sys.path.insert(0, str(REPO))
+
+from rattle import load_transmission, simulate_decoupled, simulate_four_dof, simulate_full  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -62,12 +69,16 @@ def main(argv: list[str] | None = None) -> int:
     for name, (full_fn, dec_fn) in cases.items():
         t_full, sol_full = best_of(full_fn, repeat)
         t_dec, sol_dec = best_of(dec_fn, repeat)
+        st = sol_full.stats
         row = {"model": name, "horizon_s": horizon, "full_s": t_full, "decoupled_s": t_dec,
                "ratio_full_over_decoupled": t_full / t_dec,
-               "switches_full": sol_full.n_switches, "switches_decoupled": sol_dec.n_switches}
+               "switches_full": sol_full.n_switches, "switches_decoupled": sol_dec.n_switches,
+               "full_segments": st.get("n_segments"), "full_nfev": st.get("nfev"),
+               "full_recovered": st.get("n_recovered")}
         rows.append(row)
         print(f"{name:40s} {t_full:9.2f} {t_dec:14.2f} {t_full / t_dec:9.2f} "
-              f"{sol_full.n_switches:>6d}/{sol_dec.n_switches:<6d}")
+              f"{sol_full.n_switches:>6d}/{sol_dec.n_switches:<6d}  (full: {st.get('n_segments')} segments, "
+              f"{st.get('nfev')} nfev, {st.get('n_recovered')} recovered)")
     verdict = all(r["ratio_full_over_decoupled"] > 10 for r in rows)
     print("thesis claim 'hours to minutes' (ratio >> 10):", "REPRODUCED" if verdict else "NOT REPRODUCED",
           "- see the decoupling chapter for why")

@@ -21,9 +21,16 @@ SciPy variants, all at the project's default absolute tolerances
   with ``t_eval`` (and the analytic Jacobian for the implicit methods), nothing
   else: what a user would call;
 * ``naive``: the same plus non-terminal events that record the switches
-  (``solve_pair_ode(locate_switches=False)``, the same output as the exact solver);
+  (:func:`solve_naive` below, the same output as the exact solver; it was
+  ``solve_pair_ode(locate_switches=False)`` and lives here because only the benchmark
+  and the test that shows how much worse it is need it);
 * ``+events``: region-wise smooth right-hand sides with located and restarted
-  switches (:mod:`rattle.solvers.ode`), the accurate way to use SciPy here.
+  switches (``rattle.solvers.solve(problem, method)``, :mod:`rattle.solvers.piecewise`),
+  the accurate way to use SciPy here.
+
+The exact solver is timed compiled (numba, the default) and as its plain-Python fallback
+(``accelerate=False``: the same kernel run as plain Python, what runs without numba) and with
+its general certified march (``search="march"``).
 
 The targets of the issue (the fastest accurate solver, here the exact one, at
 least 50× faster than SciPy LSODA and 1000× faster than SciPy Radau, both at
@@ -52,9 +59,14 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from rattle.models.pair import THESIS_DRIVE_FREQUENCY, thesis_drive, thesis_pair  # noqa: E402
+from rattle.conventions import COAST, DRIVE, FREE  # noqa: E402
+from rattle.errors import SolverError  # noqa: E402
+from rattle.models.pair import THESIS_DRIVE_FREQUENCY, RattlePair, RattleProblem, thesis_drive, thesis_pair  # noqa: E402
+from rattle.perturb import perturb_state  # noqa: E402
+from rattle.solution import ContactEvent, Solution  # noqa: E402
+from rattle.solvers import solve  # noqa: E402
 from rattle.solvers.exact import solve_pair_exact  # noqa: E402
-from rattle.solvers.ode import default_atol, solve_pair_ode  # noqa: E402
+from rattle.solvers.ode import default_atol  # noqa: E402
 
 TARGET_LSODA = 50.0  # exact must be at least this many times faster than SciPy LSODA (rtol 1e-6)
 TARGET_RADAU = 1000.0  # ... and than SciPy Radau (rtol 1e-6)
@@ -91,6 +103,105 @@ def _plain_solve_ivp(method: str, rtol: float, span: tuple[float, float], t_eval
     if sol.status < 0:
         raise RuntimeError(sol.message)
     return sol
+
+
+def solve_naive(
+    pair: RattlePair,
+    drive: Callable[[Any], Any],
+    t_span: tuple[float, float],
+    y0: tuple[float, float] = (0.0, 0.0),
+    method: str = "LSODA",
+    rtol: float = 1e-8,
+    atol: float | Sequence[float] | None = None,
+    t_eval: np.ndarray | None = None,
+    max_step: float | None = None,
+) -> Solution:
+    """The non-smooth right-hand side integrated straight through the switches (the naive baseline).
+
+    ``solve_ivp`` on ``q'' = u(t) - f_n(q, q')/m_e`` with the law of eq 2.11 switched inside the
+    right-hand side (and the analytic Jacobian of the region for the implicit methods); the switches are
+    only recorded, by non-terminal events on ``q = ±b``.  Same call and output layout as
+    :func:`rattle.solvers.ode.solve_pair_ode`, with ``solver = method + "-naive"``.
+
+    Parameters
+    ----------
+    pair : RattlePair
+        The gear pair.
+    drive : callable
+        ``θ1''(t)`` [rad/s²].
+    t_span : (float, float)
+        Start and end time [s].
+    y0 : (float, float), optional
+        Initial ``(q [m], q' [m/s])`` (perturbed by ``RATTLE_PERTURB`` as in the package).
+    method : str, optional
+        A ``solve_ivp`` method.
+    rtol : float, optional
+        Relative tolerance [-].
+    atol : float or (float, float), optional
+        Absolute tolerances [m, m/s]; default ``rtol · (b, b ω_n)``.
+    t_eval : ndarray, optional
+        Output times [s].
+    max_step : float, optional
+        Step cap [s].
+
+    Returns
+    -------
+    Solution
+        ``t`` [s], ``y``, the recorded switches, ``extras`` ``force`` [N], ``drive`` [m/s²], ``region``.
+    """
+    t0 = time.perf_counter()
+    b, c, inv_m = pair.half_backlash, pair.damping, 1.0 / pair.effective_mass
+    q0, v0 = (float(x) for x in perturb_state(y0, pair.state_scale))
+    r1, a_drag = pair.base_radius_driving, pair.drag_acceleration
+    scalar = getattr(drive, "scalar", None)
+    drive_s = scalar() if callable(scalar) else (lambda t: float(drive(t)))
+
+    def k_of(t: float) -> float:
+        return float(pair.stiffness_at(t))
+
+    def fun(t: float, y: np.ndarray) -> list[float]:
+        q, v = y[0], y[1]
+        if q > b:
+            f = k_of(t) * (q - b) + c * v
+        elif q < -b:
+            f = k_of(t) * (q + b) + c * v
+        else:
+            f = 0.0
+        return [v, r1 * drive_s(t) + a_drag - f * inv_m]
+
+    def jac(t: float, y: np.ndarray) -> np.ndarray:
+        if abs(y[0]) > b:
+            return np.array([[0.0, 1.0], [-k_of(t) * inv_m, -c * inv_m]])
+        return np.array([[0.0, 1.0], [0.0, 0.0]])
+
+    def ev_up(t: float, y: np.ndarray) -> float:
+        return y[0] - b
+
+    def ev_low(t: float, y: np.ndarray) -> float:
+        return y[0] + b
+
+    kwargs: dict[str, Any] = {"rtol": rtol, "atol": default_atol(pair, rtol) if atol is None else atol}
+    if max_step is not None:
+        kwargs["max_step"] = max_step
+    if method in ("LSODA", "Radau", "BDF"):
+        kwargs["jac"] = jac
+    sol = solve_ivp(fun, t_span, [q0, v0], method=method, t_eval=t_eval, events=[ev_up, ev_low], **kwargs)
+    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
+        raise SolverError(f"solve_ivp({method}) failed: {sol.message}", {"message": sol.message})
+    evs = []
+    for side, idx in ((DRIVE, 0), (COAST, 1)):
+        for tt, yy in zip(sol.t_events[idx], sol.y_events[idx], strict=True):
+            v = float(yy[1])
+            evs.append(ContactEvent(float(tt), side, side * v > 0, v))
+    evs.sort(key=lambda e: e.t)
+    y = sol.y.T
+    r = np.where(y[:, 0] > b, DRIVE, np.where(y[:, 0] < -b, COAST, FREE))
+    a = np.asarray(drive(sol.t), dtype=float) * np.ones_like(sol.t)
+    f = np.where(r == FREE, 0.0, np.asarray(pair.stiffness_at(sol.t)) * (y[:, 0] - r * b) + c * y[:, 1])
+    extras = {"force": f, "drive": r1 * a + a_drag, "driving_acceleration": a, "region": r}
+    stats = {"nfev": int(sol.nfev), "njev": int(sol.njev), "nlu": int(sol.nlu), "n_segments": 1, "n_restarts": 0,
+             "n_switches": len(evs), "method": method, "wall_time": time.perf_counter() - t0}
+    return Solution(sol.t, y, tuple(evs), solver=method + "-naive", stats=stats, extras=extras)
 
 
 def run_benchmark(
@@ -131,14 +242,17 @@ def run_benchmark(
     t_eval = np.linspace(0.0, horizon, n_out)
     span = (0.0, horizon)
 
+    problem = RattleProblem(pair, drive, span)
+
     def ode(method: str, rtol: float, locate: bool) -> Callable[[], Any]:
-        return lambda: solve_pair_ode(
-            pair, drive, span, method=method, rtol=rtol, t_eval=t_eval, locate_switches=locate
-        )
+        if locate:
+            return lambda: solve(problem, method, t_eval=t_eval, rtol=rtol)
+        return lambda: solve_naive(pair, drive, span, method=method, rtol=rtol, t_eval=t_eval)
 
     jobs: list[tuple[str, float | None, Callable[[], Any]]] = [
-        ("exact", None, lambda: solve_pair_exact(pair, drive, span, t_eval=t_eval)),
+        ("exact", None, lambda: solve(problem, "exact", t_eval=t_eval)),
         ("exact (march)", None, lambda: solve_pair_exact(pair, drive, span, t_eval=t_eval, search="march")),
+        ("exact (python)", None, lambda: solve_pair_exact(pair, drive, span, t_eval=t_eval, accelerate=False)),
         ("LSODA plain", 1e-6, lambda: _plain_solve_ivp("LSODA", 1e-6, span, t_eval)),
         ("LSODA naive", 1e-6, ode("LSODA", 1e-6, False)),
     ]
@@ -218,6 +332,8 @@ def run_benchmark(
             "time_per_switch_s": t_ex / max(n_sw, 1),
             "march_time_s": best[1],
             "march_time_per_switch_s": best[1] / max(n_sw, 1),
+            "python_time_s": best[2],
+            "python_time_per_switch_s": best[2] / max(n_sw, 1),
         },
         "fastest_accurate_scipy": None
         if fastest_ode is None
@@ -249,7 +365,8 @@ def _print(res: dict[str, Any]) -> None:
     ex = res["exact"]
     print(
         f"exact: {ex['time_s'] * 1e3:.3f} ms per call, {ex['time_per_switch_s'] * 1e6:.2f} us per switch "
-        f"(general march: {ex['march_time_s'] * 1e3:.3f} ms, {ex['march_time_per_switch_s'] * 1e6:.2f} us per switch)"
+        f"(general march: {ex['march_time_s'] * 1e3:.3f} ms, {ex['march_time_per_switch_s'] * 1e6:.2f} us per switch; "
+        f"plain-Python kernel: {ex['python_time_s'] * 1e3:.3f} ms, {ex['python_time_per_switch_s'] * 1e6:.2f} us)"
     )
     print(f"fastest SciPy run with error <= {res['accuracy_threshold_over_b']:g}·b: {res['fastest_accurate_scipy']}")
     for k, v in res["ratios"].items():

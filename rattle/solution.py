@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from rattle.errors import SolverError
+
 #: Contact regions of a backlash pair (see rattle.conventions): +1 drive side (q > b),
 #: 0 separated (|q| <= b),
 #: -1 coast side (q < -b).
@@ -35,7 +37,8 @@ class ContactEvent:
     velocity : float
         Relative velocity dq/dt at the switch [m/s].
     pair : int or None
-        Gear pair the switch belongs to, in multi-pair models (None for a single rattle pair).
+        Gear pair the switch belongs to, in multi-pair models (the pair id of the full model's
+        events; None for a single rattle pair).
     """
 
     t: float
@@ -60,9 +63,19 @@ class Solution:
     solver : str
         Name of the method that produced the result (e.g. ``"exact"``, ``"LSODA"``).
     stats : dict
-        Counters (``nfev``, ``n_steps``, ``n_restarts`` ...) and timing.
+        Counters (``n_switches``, ``n_segments``, ``nfev``, ``n_steps`` ...), ``method`` and
+        ``wall_time`` [s].  What every method of :func:`rattle.solvers.solve` puts here is
+        listed in :mod:`rattle.solvers.base`.
     extras : dict
         Named extra arrays of shape (n_t, ...) (e.g. ``"force"`` [N]).
+
+    Raises
+    ------
+    ValueError
+        ``t`` and ``y`` do not have matching shapes (a programming error).
+    SolverError
+        ``t`` or ``y`` holds a non-finite value: a solver produced garbage, which is a numerical
+        failure, never returned.
     """
 
     t: np.ndarray
@@ -80,7 +93,11 @@ class Solution:
         if t.ndim != 1 or y.shape[0] != t.shape[0]:
             raise ValueError(f"Solution: t has shape {t.shape} but y has shape {y.shape}; need y.shape[0] == len(t)")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-            raise ValueError("Solution: non-finite values in t or y (a solver returned garbage)")
+            bad = np.flatnonzero(~np.isfinite(y).all(axis=1) | ~np.isfinite(t))
+            raise SolverError(
+                "Solution: non-finite values in t or y (a solver returned garbage)",
+                {"t": float(t[bad[0]]) if np.isfinite(t[bad[0]]) else None, "n_bad": int(bad.size)},
+            )
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "y", y)
         object.__setattr__(self, "events", tuple(self.events))

@@ -39,6 +39,12 @@ def rigid(tr):
     return build_baseline(tr, 1)
 
 
+@pytest.fixture(scope="module")
+def tr_vehicle():
+    """The sensitivity configuration: the vehicle lumped on the output shaft, start in steady cruise."""
+    return load_transmission(configuration="vehicle")
+
+
 def _hand_inertias_speed1(tr, raw):
     """Rigid 3-DOF inertias of speed 1 lumped by hand from the raw file values (eq 2.19)."""
     p = {d["id"]: d for d in raw["pairs"]}
@@ -47,7 +53,8 @@ def _hand_inertias_speed1(tr, raw):
             + p[1]["inertia_input"] + p[2]["inertia_input"]  # fixed pinions 1, 2
             + p[2]["inertia_output"] * (rb[2][0] / rb[2][1]) ** 2)  # loose 2nd gear, driven by its pinion
     dl = raw["driveline"]
-    j_veh = dl["vehicle_mass"] * dl["tyre_radius"] ** 2 + 4 * dl["wheel_inertia"]
+    j_veh = (dl["vehicle_mass"] * dl["tyre_radius"] ** 2 + 4 * dl["wheel_inertia"]) if tr.driveline.include_vehicle \
+        else 0.0
     i_out = (raw["shafts"]["output"]["inertia"]
              + sum(p[i]["inertia_output"] for i in (3, 4, 5))  # fixed 3rd-5th gears
              + p[1]["inertia_output"]  # laden 1st gear, locked by the 1-2 synchroniser
@@ -56,9 +63,12 @@ def _hand_inertias_speed1(tr, raw):
     return raw["engine"]["inertia"], i_in, i_out
 
 
-def test_rigid_dofs_and_lumped_inertias_by_hand(tr, raw, rigid):
+def test_rigid_dofs_and_lumped_inertias_by_hand(tr, tr_vehicle, raw, rigid):
     assert rigid.dof_names == ("engine", "input", "output")
     np.testing.assert_allclose(np.diag(rigid.M), _hand_inertias_speed1(tr, raw), rtol=1e-12)
+    veh = build_baseline(tr_vehicle, 1)
+    np.testing.assert_allclose(np.diag(veh.M), _hand_inertias_speed1(tr_vehicle, raw), rtol=1e-12)
+    assert veh.M[2, 2] > 100 * rigid.M[2, 2]  # the vehicle dominates the output shaft
     assert [d.pair for d in rigid.drivers] == [2, 3, 4, 5]
     assert rigid.driver(2).dof_name == "input" and rigid.driver(3).dof_name == "output"
     assert rigid.driver(2).rb_driving == pytest.approx(tr.pair(2).base_radius("input"))
@@ -85,8 +95,19 @@ def test_three_dof_modes_of_the_rigid_baseline_closed_form(tr, raw, rigid):
     x = np.sort(np.roots([a, -b, c]).real)
     w, _ = natural_frequencies(rigid)
     np.testing.assert_allclose(w, [0.0, *np.sqrt(x)], rtol=1e-9)
-    # parameters.md §5.1: with the vehicle at the output, 0, 93, 3.9e3 rad/s
+    # thesis configuration: the clutch mode (flywheel against the gearbox) far above the 38.8 rad/s excitation
+    assert w[1] == pytest.approx(498.0, rel=0.01) and w[1] > 10 * 38.8
+
+
+def test_the_vehicle_puts_a_flywheel_antiresonance_next_to_the_excitation(tr_vehicle, raw):
+    """Sensitivity configuration: 0, 93, 3.9e3 rad/s, and an anti-resonance sqrt(k1 / J_gearbox) near 38.8."""
+    veh = build_baseline(tr_vehicle, 1)
+    w, _ = natural_frequencies(veh)
     assert w[1] == pytest.approx(93.0, abs=1.0) and w[2] == pytest.approx(3.9e3, rel=0.02)
+    _i1, i2, i3 = _hand_inertias_speed1(tr_vehicle, raw)
+    rb_in, rb_out = tr_vehicle.pair(1).base_radius("input"), tr_vehicle.pair(1).base_radius("output")
+    w_anti = math.sqrt(raw["clutch"]["k1"] / (i2 + i3 * (rb_in / rb_out) ** 2))
+    assert w_anti == pytest.approx(35.6, abs=0.5)
 
 
 def test_static_windup_hand_computation(tr, raw, rigid):
@@ -149,8 +170,17 @@ def test_flexible_model_has_29_dofs_and_the_reduction_keeps_the_low_modes(tr):
     wf, _ = natural_frequencies(full)
     wr, _ = natural_frequencies(red, reduced=True)
     np.testing.assert_allclose(wr[:4], wf[:4], rtol=2e-3)
-    assert wf[3] > 3 * wf[2]  # the 4th mode is far above the 3rd (§4.2)
     assert red.driver(2).dof_name == "input/pair 2" and red.driver(3).dof_name == "output/pair 3"
+
+
+def test_the_fourth_flexible_mode_is_far_above_the_third_with_the_vehicle(tr, tr_vehicle):
+    """Zhao (2002), §4.2, keeps 3 modes because the 4th is far above the 3rd: so with the vehicle at the output
+    (its shaft segment then twists against a near-fixed end); without it the 4th is only ~1.2x the 3rd (the
+    chapter on the NT350 reports both)."""
+    wv, _ = natural_frequencies(build_baseline(tr_vehicle, 1, shafts="flexible", n_modes=None))
+    wt, _ = natural_frequencies(build_baseline(tr, 1, shafts="flexible", n_modes=None))
+    assert wv[3] > 3 * wv[2]
+    assert wt[3] < 2 * wt[2]
 
 
 def _steady(sol: Solution, model, pair: int, periods: float = 2.0):
@@ -199,7 +229,9 @@ def test_constant_and_time_varying_mesh_baselines_nearly_identical(tr, rigid):
     tv = build_baseline(tr, 1, mesh="time-varying")
     st = simulate_baseline(tv, (0.0, 1.0), t_eval=te, method="LSODA")
     n = rigid.n_dof
-    assert np.max(np.abs(sc.y[:, 2] - st.y[:, 2])) < 1e-4
+    # the output shaft turns ~2.2 rad from rest in 1 s: the angles differ by < 1e-4 of that
+    travel = np.ptp(sc.y[:, 2])
+    assert travel > 1.0 and np.max(np.abs(sc.y[:, 2] - st.y[:, 2])) < 1e-4 * travel
     sel = te >= 0.5
     assert np.ptp(st.y[sel, n + 2]) == pytest.approx(np.ptp(sc.y[sel, n + 2]), rel=0.01)
     assert np.ptp(st.y[sel, n + 1]) == pytest.approx(np.ptp(sc.y[sel, n + 1]), rel=0.10)
@@ -233,7 +265,8 @@ def test_simulation_result_and_driving_gear_motion(rigid):
     te = np.linspace(0.0, 0.2, 2001)
     sol = simulate_baseline(rigid, (0.0, 0.2), t_eval=te)
     assert isinstance(sol, Solution) and sol.y.shape == (te.size, 6) and sol.solver == "Radau"
-    np.testing.assert_allclose(sol.y[0], rigid.initial_state("equilibrium"), atol=1e-9)  # RATTLE_PERTURB: 1e-12
+    np.testing.assert_allclose(sol.y[0], rigid.initial_state(), atol=1e-9)  # RATTLE_PERTURB: 1e-12
+    assert np.all(sol.y[0, rigid.n_dof:] == 0.0) or np.abs(sol.y[0, rigid.n_dof:]).max() < 1e-9  # at rest, wound up
     np.testing.assert_allclose(sol.extras["clutch_windup"][0], rigid.static_windup)
     g = driving_gear_motion(sol, rigid, 2)
     np.testing.assert_array_equal(g.omega, sol.y[:, 3 + 1])

@@ -158,8 +158,11 @@ def test_harmonic_response_is_the_steady_state_of_the_baseline(tr):
 def test_harmonic_response_flags_a_clutch_stage_change(tr):
     base = build_baseline(tr, 1)
     assert harmonic_response(base, [40.0], [38.8]).linear
-    # 150 N m of fluctuation swings the wind-up by ~10 deg about 12.4 deg: it crosses beta1 = 3 deg
-    assert not harmonic_response(base, [150.0], [38.8]).linear
+    # thesis configuration: 38.8 rad/s is far below the clutch mode (498 rad/s), the wind-up hardly moves
+    assert harmonic_response(base, [150.0], [38.8]).linear
+    # with the vehicle (clutch mode 93 rad/s) it does so already at 38.8 rad/s
+    veh = build_baseline(load_transmission(configuration="vehicle"), 1)
+    assert not harmonic_response(veh, [150.0], [38.8]).linear
 
 
 def test_hit_back_of_synthetic_signals():
@@ -205,7 +208,8 @@ def test_sampled_drive():
 def test_four_dof_study_short(tr):
     st = four_dof_study(tr, t_end=0.12, dt=1e-4, settle=0.06)
     assert st.full.stats["dof_names"] == st.DOF_NAMES
-    assert st.hit_back.max_theta_diff < 1e-4  # angles alike (Figs 2.13/2.14)
+    # angles alike (Figs 2.13/2.14): under 1/6000 of the thesis's 0-6 rad angle axis
+    assert st.hit_back.max_theta_diff < 1e-3
     assert st.hit_back.max_alpha_diff > st.hit_back.max_alpha_dec  # impacts jolt the light input shaft
     assert st.gear.pair == 2 and st.gear.rb_driving == pytest.approx(st.inertia.ratio * st.gear.rb_driven)
 

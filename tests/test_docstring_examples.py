@@ -10,7 +10,9 @@ import pytest
 
 import rattle
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(rattle.__path__, prefix="rattle."))
+# rattle.__main__ runs the command line when imported: its behaviour is tested in tests/test_maps.py
+MODULES = sorted(m.name for m in pkgutil.walk_packages(rattle.__path__, prefix="rattle.")
+                 if m.name != "rattle.__main__")
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -4,8 +4,11 @@ Reference values are written out here from textbook formulas (the linear damped
 oscillator under harmonic forcing, e.g. Meirovitch, *Elements of Vibration
 Analysis*, ch. 3; shared/spec/fet.md §3.1), never taken from the code under test.
 The thesis-like case is also checked against an independent integration (DOP853
-at rtol 1e-12 with event restarts), and the fast path (``search="auto"``) against
-the general certified march (``search="march"``) switch by switch.
+at rtol 1e-12 with event restarts), the fast path (``search="auto"``) against
+the general certified march (``search="march"``) switch by switch, and the fast loop
+(the kernel of ``rattle/solvers/_exact_kernel.py``, compiled or as plain Python) against
+stored values of the code before it became the only fast loop
+(``tests/reference/exact_fast_path.npz``).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from rattle.errors import ParameterError, SolverError
 from rattle.models.pair import RattlePair, thesis_drive, thesis_pair
 from rattle.perturb import suspended
 from rattle.solvers.exact import solve_pair_exact
+from rattle.solvers.exact_model import build_exact_model
 from rattle.solvers.ode import solve_pair_ode
 
 T_DRIVE = 2 * math.pi / 38.8  # one period of the speed-1 excitation [s]
@@ -50,8 +54,8 @@ def test_zero_backlash_is_the_textbook_linear_oscillator() -> None:
     scale = np.max(np.abs(x))
     np.testing.assert_allclose(sol.y[:, 0], x, rtol=0, atol=1e-11 * scale)
     np.testing.assert_allclose(sol.y[:, 1], v, rtol=0, atol=1e-11 * np.max(np.abs(v)))
-    # with b = 0 every zero crossing is a drive <-> coast switch: two events at one instant
-    assert sol.n_switches > 20 and sol.n_switches % 2 == 0
+    # with b = 0 the law k q + c q' holds on both sides of q = 0: nothing switches (as in the full model)
+    assert sol.n_switches == 0 and set(sol.extras["region"].tolist()) == {1}
     np.testing.assert_allclose(sol.extras["force"], k * sol.y[:, 0] + c * sol.y[:, 1], rtol=1e-9, atol=1e-9)
 
 
@@ -297,7 +301,7 @@ def test_fast_path_agrees_with_the_general_march_switch_by_switch() -> None:
         assert [(e.side, e.entered) for e in fast.events[:n]] == [(e.side, e.entered) for e in march.events[:n]]
         for ea, eb in zip(fast.events[:n], march.events[:n], strict=True):
             assert ea.t == pytest.approx(eb.t, rel=1e-9, abs=1e-15)
-        mod = exact_mod._build_model(pair, drive)
+        mod = build_exact_model(pair, drive)
         a_c = pair.base_radius_driving * drive.offset + pair.drag_acceleration
         for e, nxt in zip(fast.events, fast.events[1:], strict=False):
             if nxt.t == e.t:  # an exit and an entry at one instant (b = 0)
@@ -342,17 +346,59 @@ def test_fast_path_needs_the_general_march_rarely(monkeypatch) -> None:
     assert n_contact > 80
 
 
-def test_numba_kernel_agrees_with_the_python_fast_path() -> None:
-    """The optional compiled kernel gives the same switches, to round-off, as the pure-Python loop."""
+REFERENCE = Path(__file__).resolve().parent / "reference" / "exact_fast_path.npz"
+
+
+def _reference_cases():
+    yield from _fast_cases()
+    yield thesis_pair(), thesis_drive(), (0.0, 40 * T_DRIVE), (0.0, 0.0)  # grows the output arrays
+
+
+def _assert_same_switches(sol, events: np.ndarray, n_segments: int) -> None:
+    got = np.array([(e.t, e.side, e.entered, e.velocity) for e in sol.events], dtype=float).reshape(-1, 4)
+    assert got.shape == events.shape
+    np.testing.assert_array_equal(got[:, 1:3], events[:, 1:3])  # sides and entries
+    assert np.all(np.abs(got[:, 0] - events[:, 0]) <= 4 * np.spacing(np.abs(events[:, 0]) + 1e-300))
+    np.testing.assert_allclose(got[:, 3], events[:, 3], rtol=1e-9, atol=1e-15)
+    assert sol.stats["n_segments"] == n_segments
+
+
+@pytest.mark.parametrize("accelerate", [True, False])
+def test_fast_loop_reproduces_the_stored_values_of_the_previous_code(accelerate: bool) -> None:
+    """The fast loop gives the switches of the code before the refactor, which book numbers rest on.
+
+    ``tests/reference/exact_fast_path.npz`` was generated from commit ea88390 *before* the pure-Python
+    ``_loop_fast`` was deleted and the kernel became the only fast loop: for every case of
+    :func:`_fast_cases` and a 40-period thesis run (1254 switches), the events ``(t, side, entered,
+    velocity)``, the segment count and the end state, with the perturbation off; there the numba kernel and
+    ``_loop_fast`` agreed bit for bit, and the kernel (compiled, and as plain Python with
+    ``accelerate=False`` or ``NUMBA_DISABLE_JIT=1``) still does on the machine that generated them.  The
+    tolerance, 4 ulp of the switch time and 1e-9 of the velocity, is the one the kernel was held to
+    against ``_loop_fast``; on a chaotic 40-period run any last-bit change exceeds it within a few periods.
+    """
+    ref = np.load(REFERENCE)
+    with suspended():
+        for i, (pair, drive, span, y0) in enumerate(_reference_cases()):
+            if pair.half_backlash == 0.0:  # b = 0 is now the linear limit (no switches), tested separately
+                continue
+            sol = solve_pair_exact(pair, drive, span, y0, accelerate=accelerate)
+            _assert_same_switches(sol, ref[f"c{i}_events"], int(ref[f"c{i}_n_segments"]))
+            b = max(pair.half_backlash, 1e-6)
+            scale = np.array([b, b * pair.natural_frequency])  # [m, m/s]
+            assert np.all(np.abs(sol.y[-1] - ref[f"c{i}_y_end"]) <= 1e-9 * np.abs(ref[f"c{i}_y_end"]) + 1e-12 * scale)
+    assert i == 17
+
+
+def test_compiled_kernel_agrees_with_its_plain_python_function() -> None:
+    """numba's compiled loop and the same function interpreted give the same switches, to round-off."""
     pytest.importorskip("numba")
-    if exact_mod._kernel() is None:
-        pytest.skip("the numba kernel is not usable here")
-    long_case = (thesis_pair(), thesis_drive(), (0.0, 40 * T_DRIVE), (0.0, 0.0))  # grows the output arrays
-    for pair, drive, span, y0 in [*_fast_cases(), long_case]:
+    if not exact_mod._kernel().COMPILED:
+        pytest.skip("numba JIT disabled here: both runs would be the plain Python function")
+    for pair, drive, span, y0 in _reference_cases():
         fast = solve_pair_exact(pair, drive, span, y0, accelerate=True)
         ref = solve_pair_exact(pair, drive, span, y0, accelerate=False)
         assert [(e.side, e.entered) for e in fast.events] == [(e.side, e.entered) for e in ref.events]
-        assert all(type(e.side) is int and type(e.entered) is bool for e in fast.events)
+        assert all(type(e.side) is int and type(e.entered) is bool for e in fast.events + ref.events)
         for ea, eb in zip(fast.events, ref.events, strict=True):
             assert abs(ea.t - eb.t) <= 4 * np.spacing(abs(eb.t) + 1e-300)
             assert ea.velocity == pytest.approx(eb.velocity, rel=1e-9, abs=1e-15)
@@ -364,6 +410,32 @@ def test_numba_kernel_agrees_with_the_python_fast_path() -> None:
     for acc in (True, False):
         with pytest.raises(SolverError):
             solve_pair_exact(thesis_pair(), thesis_drive(), (0.0, T_DRIVE), max_switches=5, accelerate=acc)
+
+
+def test_without_numba_the_kernel_runs_as_plain_python(monkeypatch) -> None:
+    """The fallback: the kernel module imports without numba and its loop is a plain Python function."""
+    import builtins
+    import importlib
+
+    real_import = builtins.__import__
+
+    def no_numba(name, *args, **kwargs):
+        if name == "numba" or name.startswith("numba."):
+            raise ImportError("no numba here")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_numba)
+    spec = importlib.util.find_spec("rattle.solvers._exact_kernel")
+    kern = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kern)
+    monkeypatch.setattr(builtins, "__import__", real_import)
+    assert not kern.COMPILED and kern.PY_LOOP is kern.loop_fast
+    monkeypatch.setattr(exact_mod, "_KERNEL", [kern])
+    ref = np.load(REFERENCE)
+    pair, drive, span, y0 = next(iter(_fast_cases()))
+    with suspended():
+        sol = solve_pair_exact(pair, drive, span, y0)
+    _assert_same_switches(sol, ref["c0_events"], int(ref["c0_n_segments"]))
 
 
 def test_events_are_genuine_contact_events() -> None:
@@ -426,6 +498,24 @@ def test_exact_rejects_what_it_cannot_solve() -> None:
     with pytest.raises(ParameterError) as err:
         perturbation_growth(thesis_pair(), thesis_drive(), (0.0, 0.01), delta=-1.0)
     assert err.value.name == "delta"
+
+
+@pytest.mark.parametrize("kw", [{}, {"accelerate": False}, {"search": "march"}])
+def test_zero_backlash_at_rest_is_the_linear_limit_not_a_hang(kw: dict) -> None:
+    """``b = 0`` at rest under a drive that vanishes at t0 used to loop for ever (the region flipped between
+    the flanks on round-off).  The linear limit is solved instead: the same answer as a tiny backlash."""
+    sol = solve_pair_exact(pair_b(0.0), thesis_drive(), (0.0, 0.05), (0.0, 0.0), **kw)
+    tiny = solve_pair_exact(pair_b(1e-12), thesis_drive(), (0.0, 0.05), (0.0, 0.0), t_eval=sol.t, **kw)
+    assert sol.n_switches == 0
+    np.testing.assert_allclose(sol.y[:, 0], tiny.y[:, 0], rtol=0, atol=1e-3 * np.abs(sol.y[:, 0]).max())
+
+
+def test_a_round_off_flip_flop_is_a_solver_error_not_a_hang(monkeypatch) -> None:
+    """No progress (segments no longer than the start kick, 50 in a row) is a SolverError with the state."""
+    p, d = pair_b(1e-30), thesis_drive()  # a gap below the round-off of q: the region flips on round-off
+    with suspended(), pytest.raises(SolverError) as err:
+        solve_pair_exact(p, d, (0.0, 0.05), (0.0, 0.0), search="march")
+    assert "no progress" in str(err.value)
 
 
 def test_too_many_switches_is_a_solver_error() -> None:

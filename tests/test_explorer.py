@@ -57,8 +57,11 @@ def test_default_rattles_on_both_flanks(default):
 
 
 def test_large_drag_stops_coast_impacts(model, default):
-    """Drag holds the loose gear on its drive flank (Zhao 2002, §5.2): single-sided or no impacts, lower E1."""
-    heavy = explore(model, drag_torque=0.1)
+    """Drag holds the loose gear on its drive flank (Zhao 2002, §5.2): single-sided or no impacts, lower E1.
+
+    In the thesis configuration 0.1 N·m still rattles on both flanks (as Fig 5.8 shows); 0.2 N·m does not.
+    """
+    heavy = explore(model, drag_torque=0.2)
     assert heavy.n_coast == 0
     assert heavy.mode in (SINGLE_SIDED, NO_IMPACT)
     assert heavy.e1 < default.e1
@@ -71,10 +74,13 @@ def test_no_excitation_no_rattle(model):
 
 
 def test_isolation_above_the_clutch_mode(model):
-    """Above the clutch mode (~93 rad/s) the driving-gear acceleration falls with frequency (mass line)."""
+    """Above the clutch mode (498 rad/s without the vehicle) the driving-gear acceleration falls with frequency."""
     amps = [explore(model, frequency=w, n_periods=2, settle_periods=0, samples_per_period=256)
-            .response.acceleration_drive(model.driver.dof).amplitudes[0] for w in (150.0, 200.0, 300.0)]
+            .response.acceleration_drive(model.driver.dof).amplitudes[0] for w in (700.0, 1000.0, 1500.0)]
     assert amps[0] > amps[1] > amps[2]
+    below = [explore(model, frequency=w, n_periods=2, settle_periods=0, samples_per_period=256)
+             .response.acceleration_drive(model.driver.dof).amplitudes[0] for w in (38.8, 100.0, 200.0)]
+    assert below[0] < below[1] < below[2]  # below it the chain follows the flywheel: a ~ τa/J, rising toward it
 
 
 def test_backlash_and_damping_enter_the_pair(model):

@@ -20,7 +20,8 @@ def test_fet_linear_baseline_matches_nonlinear_ode():
     ode = simulate_baseline(model, (0.0, horizon), t_eval=t, method="Radau", rtol=1e-11, atol=1e-13)
     windup = ode.y[:, model.engine_dof] - ode.y[:, model.hub_dof]
     assert windup.min() > model.clutch.beta1, "premise: the clutch stays on its linear drive stage"
-    deviation = ode.y[:, :n] - model.theta_static - model.mean_speed * t[:, None] * model.rigid_mode
+    v0 = model.initial_state()[n:]  # the configured start: at rest (thesis) or in steady cruise
+    deviation = ode.y[:, :n] - model.theta_static - t[:, None] * v0[None, :]
 
     tau = model.engine_torque
     e = np.zeros(n)

@@ -191,3 +191,38 @@ def test_bad_pair_or_drive_arguments() -> None:
 def test_solver_methods_list() -> None:
     assert SOLVER_METHODS[0] == "exact"
     assert set(SOLVER_METHODS) == {"exact", "LSODA", "Radau", "BDF", "DOP853", "RK45"}
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"pair": "thesis"}, "pair"),
+        ({"drive": 325.0}, "drive"),
+        ({"t_span": (0.1, 0.0)}, "t_span"),
+        ({"t_span": (0.0, math.inf)}, "t_span[1]"),
+        ({"t_span": 1.0}, "t_span"),
+        ({"y0": (0.0,)}, "y0"),
+        ({"y0": (0.0, math.nan)}, "y0[1]"),
+    ],
+)
+def test_bad_problem_raises(kw: dict, name: str) -> None:
+    from rattle.models.pair import RattleProblem
+
+    args = {"pair": thesis_pair(), "drive": thesis_drive(), "t_span": (0.0, 0.01)}
+    args.update(kw)
+    with pytest.raises(ParameterError) as err:
+        RattleProblem(**args)
+    assert err.value.name == name
+
+
+def test_problem_fields_are_normalised() -> None:
+    from dataclasses import FrozenInstanceError
+
+    from rattle.models.pair import RattleProblem
+
+    prob = RattleProblem(thesis_pair(), thesis_drive(), [0, 1], np.array([1e-5, 0]))
+    assert prob.t_span == (0.0, 1.0) and prob.y0 == (1e-5, 0.0)
+    assert all(type(x) is float for x in (*prob.t_span, *prob.y0))
+    assert prob.excitation(0.0) == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(FrozenInstanceError):
+        prob.t_span = (0.0, 2.0)  # type: ignore[misc]

@@ -154,7 +154,18 @@ def test_stations_segments_and_whole_shaft_stiffness(tr):
 def test_driveline_inertia_at_output_matches_dossier(tr):
     dl = tr.driveline
     assert dl.vehicle_inertia_at_wheels == pytest.approx(111.6, abs=0.1)
-    assert dl.inertia_at_output == pytest.approx((0.02 + 111.6) / 3.55**2, rel=1e-3)  # 8.86 kg·m²
+    assert not dl.include_vehicle and dl.inertia_at_output == pytest.approx(0.02 / 3.55**2, rel=1e-9)
+    veh = load_transmission(configuration="vehicle").driveline
+    assert veh.include_vehicle and veh.inertia_at_output == pytest.approx((0.02 + 111.6) / 3.55**2, rel=1e-3)
+
+
+def test_configurations_of_the_shipped_file():
+    tr, veh = load_transmission(), load_transmission(configuration="vehicle")
+    assert (tr.configuration, tr.excitation.initial_state) == ("thesis", "windup")
+    assert (veh.configuration, veh.excitation.initial_state) == ("vehicle", "equilibrium")
+    assert load_transmission(configuration="thesis") == tr
+    with pytest.raises(ParameterError, match="configuration"):
+        load_transmission(configuration="truck")
 
 
 def test_components_from_the_lead_modules(tr):

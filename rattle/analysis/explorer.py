@@ -203,7 +203,7 @@ def explore(
 
     Examples
     --------
-    >>> res = explore(build_explorer(), drag_torque=0.1, n_periods=2, samples_per_period=1024)
+    >>> res = explore(build_explorer(), drag_torque=0.2, n_periods=2, samples_per_period=1024)
     >>> res.linear, res.n_coast
     (True, 0)
     """

@@ -85,7 +85,7 @@ from rattle._validate import check_choice
 from rattle.components.mesh import MeshStiffness
 from rattle.errors import ParameterError, SolverError
 from rattle.transmission.mesh_of import pair_mesh_stiffness
-from rattle.transmission.spec import Transmission
+from rattle.transmission.spec import INITIAL_STATES, Transmission
 
 _RIGID_TOL = 1e-6  # modes below this fraction of the highest frequency count as rigid-body
 
@@ -309,19 +309,23 @@ class BaselineModel:
         """Clutch wind-up ``theta_e - theta_h`` at the operating point [rad]."""
         return float(self.theta_static[self.engine_dof] - self.theta_static[self.hub_dof])
 
-    def initial_state(self, kind: str = "equilibrium") -> np.ndarray:
+    def initial_state(self, kind: str | None = None) -> np.ndarray:
         """Physical initial state ``[theta, theta']``.
 
         Parameters
         ----------
-        kind : {"equilibrium", "rest"}
+        kind : {"equilibrium", "windup", "rest"}, optional
             ``"equilibrium"``: the static operating point, all members turning with the rigid-body
-            mode at ``mean_speed`` (engine speed); ``"rest"``: everything zero (thesis §4.6).
+            mode at ``mean_speed`` (engine speed); ``"windup"``: the same static shape (clutch wound up
+            to carry the mean torque, meshes preloaded) at rest, the start of Zhao (2002), §4.6;
+            ``"rest"``: everything zero.  Default: the transmission's ``excitation.initial_state``.
         """
-        check_choice("initial", kind, ("equilibrium", "rest"))
+        kind = self.transmission.excitation.initial_state if kind is None else kind
+        check_choice("initial", kind, INITIAL_STATES)
         if kind == "rest":
             return np.zeros(2 * self.n_dof)
-        return np.concatenate([self.theta_static, self.mean_speed * self.rigid_mode])
+        speed = self.mean_speed if kind == "equilibrium" else 0.0
+        return np.concatenate([self.theta_static, speed * self.rigid_mode])
 
     def to_coordinates(self, theta: ArrayLike) -> np.ndarray:
         """Coordinates ``z`` with ``basis @ z = theta`` (least squares when reduced)."""

@@ -33,14 +33,15 @@ baseline alone and then the SDOF of each pair
 
 driven by the baseline's driving-member acceleration (eq 2.10/2.21).
 
-Contact switches are located as ``solve_ivp`` events on ``q_j \\mp b_j`` and the
+Contact switches are located by the event-restart integrator of
+:mod:`rattle.solvers.piecewise` (:class:`FullDynamics` is one of its gap systems) and the
 integration restarts at each one with the law of the new region, so no step
 ever spans a discontinuity of the contact force (the damping term jumps by
 ``c q'`` at a switch).  The clutch law is continuous (only its slope changes), so
-its stage changes are not located.  A step can still miss a double crossing
-inside itself (a graze); ``max_step`` bounds that risk (default 1e-4 s, below
-the ~1.5e-4 s half period of a contact).  With ``b_j = 0`` the law is linear
-and no events are needed.
+its stage changes are not located.  A double crossing inside one step (a graze)
+is recovered from the extremum of its gap beyond the flank; ``max_step`` (default
+1e-4 s, below the ~1.5e-4 s half period of a contact) keeps one extremum per step.
+With ``b_j = 0`` the law is linear and no events are needed.
 """
 
 
@@ -138,27 +139,34 @@ class FullModel:
                 out.append(math.copysign(g.backlash, f) + f / g.stiffness)
         return np.array(out)
 
-    def initial_state(self, kind: str = "equilibrium", q0: ArrayLike | None = None) -> np.ndarray:
+    def initial_state(self, kind: str | None = None, q0: ArrayLike | None = None) -> np.ndarray:
         """Physical initial state ``[theta, psi, theta', psi']``.
 
         Parameters
         ----------
-        kind : {"equilibrium", "rest"}
-            Baseline initial state (see :meth:`BaselineModel.initial_state`).
+        kind : {"equilibrium", "windup", "rest"}, optional
+            Baseline initial state (see :meth:`BaselineModel.initial_state`); default the transmission's
+            ``excitation.initial_state``, as for the baseline and the decoupled model.
         q0 : float or array_like, optional
-            Initial gap of each pair [m]; default :meth:`static_gap` (``"equilibrium"``) or 0 (``"rest"``).
-            Loose gears start with ``q' = 0``.
+            Initial gap of each pair [m]; default :meth:`static_gap` (``"equilibrium"``, ``"windup"``: the
+            static shape) or 0 (``"rest"``).  Loose gears start with ``q' = 0``.
         """
+        if kind is None:
+            kind = self.baseline.transmission.excitation.initial_state
         yb = self.baseline.initial_state(kind)
         nb = self.baseline.n_dof
         th, om = yb[:nb], yb[nb:]
         p = len(self.gears)
         if q0 is None:
-            q = self.static_gap() if kind == "equilibrium" else np.zeros(p)
+            q = self.static_gap() if kind != "rest" else np.zeros(p)
         else:
-            q = np.broadcast_to(np.asarray(q0, dtype=float), (p,)).copy()
-            if not np.all(np.isfinite(q)):
-                raise ParameterError("q0", q0, "finite gap(s) [m]")
+            try:
+                arr = np.asarray(q0, dtype=float)
+            except (TypeError, ValueError):
+                raise ParameterError("q0", q0, f"a float or {p} initial gaps [m], one per pair") from None
+            if arr.ndim > 1 or arr.size not in (1, p) or not np.all(np.isfinite(arr)):
+                raise ParameterError("q0", q0, f"a finite float or {p} finite initial gaps [m], one per pair")
+            q = np.broadcast_to(arr.reshape(-1), (p,)).copy()
         psi = np.array([(g.rb_driving * th[g.dof] - qj) / g.rb_driven for g, qj in zip(self.gears, q, strict=True)])
         dpsi = np.array([g.rb_driving * om[g.dof] / g.rb_driven for g in self.gears])
         return np.concatenate([th, psi, om, dpsi])
@@ -217,11 +225,17 @@ def build_full(
 
 # ------------------------------------------------------------------------------------------ dynamics
 class FullDynamics:
-    """First-order system ``y = [x, x']``, ``x = [z, psi]``, with one smooth law per region set."""
+    """First-order system ``y = [x, x']``, ``x = [z, psi]``, with one smooth law per region set.
+
+    A gap system of :func:`rattle.solvers.piecewise.integrate_piecewise`: ``b`` (half backlashes
+    [m]), ``fun(regime)``, ``jac(regime)``, ``gaps(y) -> (q [m], q' [m/s])`` with ``q = H x``, and
+    ``pair_ids`` (the pair id of each gap, the ``ContactEvent.pair`` of its switches).
+    """
 
     def __init__(self, model: FullModel):
         base = model.baseline
         self.model = model
+        self.pair_ids = model.pairs
         self.bd = BaselineDynamics(base)  # reuses the baseline's reduced matrices and clutch law
         T = base.basis
         m = T.shape[1]
@@ -337,6 +351,7 @@ class FullDynamics:
         return j
 
     def gaps(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Gaps ``q = H x`` [m] and their rates ``q' = H x'`` [m/s] of every pair."""
         N = self.N
         return self.H @ y[:N], self.H @ y[N:]
 

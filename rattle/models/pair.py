@@ -21,6 +21,9 @@ Driving-gear accelerations are described by :class:`HarmonicDrive` (constant plu
 a sum of sines) or :class:`PiecewiseLinearDrive`; both are plain callables of
 ``t`` and both are understood by the exact piecewise solver
 (:func:`rattle.solvers.exact.solve_pair_exact`).
+
+:class:`RattleProblem` bundles a pair, its drive, the time span and the initial state: the
+argument of the one solver entry point :func:`rattle.solvers.solve`.
 """
 
 
@@ -34,7 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rattle._validate import check_nonnegative, check_positive, check_real
+from rattle._validate import check_nonnegative, check_positive, check_real, check_t_span, check_y0
 from rattle.components.contact import BacklashContact
 from rattle.components.drives import HarmonicDrive
 from rattle.errors import ParameterError
@@ -208,6 +211,57 @@ class RattlePair:
         from dataclasses import replace
 
         return replace(self, drag_torque=-self.drag_torque)
+
+
+# ----------------------------------------------------------------------------- problem
+@dataclass(frozen=True, eq=False)
+class RattleProblem:
+    """The initial-value problem of one rattle pair: what :func:`rattle.solvers.solve` integrates.
+
+    ``m_e q'' + f_n(q, q') = m_e r_b1 θ1''(t) + τ_d / r_b2`` (eq 2.10/2.11) on ``t_span`` from ``y0``.
+
+    Parameters
+    ----------
+    pair : RattlePair
+        The gear pair.
+    drive : callable
+        Driving-gear angular acceleration ``θ1''(t)`` [rad/s²], vectorised over ``t`` [s]; a
+        :class:`~rattle.components.drives.HarmonicDrive` or
+        :class:`~rattle.components.drives.PiecewiseLinearDrive` for ``method="exact"``.
+    t_span : (float, float)
+        Start and end time ``(t0, t1)`` [s], finite, ``t1 > t0``.
+    y0 : (float, float), optional
+        Initial ``(q [m], q' [m/s])``, finite; default ``(0, 0)``, centred in the backlash at rest
+        relative to the driving gear.
+
+    Raises
+    ------
+    ParameterError
+        A field is of the wrong type or out of range (the message names it, its value and the range).
+
+    Examples
+    --------
+    >>> prob = RattleProblem(thesis_pair(), thesis_drive(), (0.0, 0.1))
+    >>> prob.t_span, prob.y0
+    ((0.0, 0.1), (0.0, 0.0))
+    """
+
+    pair: RattlePair
+    drive: Callable[[Any], Any]
+    t_span: tuple[float, float]
+    y0: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.pair, RattlePair):
+            raise ParameterError("pair", self.pair, "a RattlePair")
+        if not callable(self.drive):
+            raise ParameterError("drive", self.drive, "a callable θ1''(t) [rad/s²] (e.g. a HarmonicDrive)")
+        object.__setattr__(self, "t_span", check_t_span(self.t_span))
+        object.__setattr__(self, "y0", check_y0(self.y0))
+
+    def excitation(self, t: ArrayLike) -> np.ndarray | float:
+        """Excitation ``u(t)`` of the pair under the drive [m/s²] (see :meth:`RattlePair.excitation`)."""
+        return self.pair.excitation(self.drive, t)
 
 
 # ------------------------------------------------------------ canonical case

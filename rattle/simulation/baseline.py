@@ -131,7 +131,7 @@ def simulate_baseline(
     method: str = "Radau",
     rtol: float = 1e-8,
     atol: float | None = None,
-    initial: str = "equilibrium",
+    initial: str | None = None,
     y0: ArrayLike | None = None,
     max_step: float = math.inf,
 ) -> Solution:
@@ -153,8 +153,9 @@ def simulate_baseline(
         Relative tolerance.
     atol : float, optional
         Absolute tolerance on ``[z, z']`` [rad, rad/s]; default ``1e-10`` (angles) and ``1e-8`` (speeds).
-    initial : {"equilibrium", "rest"}
-        Default initial state (see :meth:`BaselineModel.initial_state`); ignored if ``y0`` given.
+    initial : {"equilibrium", "windup", "rest"}, optional
+        Initial state (see :meth:`BaselineModel.initial_state`; default the transmission's
+        ``excitation.initial_state``); ignored if ``y0`` given.
     y0 : array_like, shape (2 n_dof,), optional
         Physical initial state ``[theta, theta']`` [rad, rad/s] (projected on the basis when reduced).
     max_step : float

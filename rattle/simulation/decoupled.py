@@ -342,7 +342,7 @@ def decoupled_baseline(
     method: str = "Radau",
     rtol: float = 1e-8,
     atol: float | None = None,
-    initial: str = "equilibrium",
+    initial: str | None = None,
     y0: ArrayLike | None = None,
     amplitudes: Sequence[float] | None = None,
     frequencies: Sequence[float] | None = None,
@@ -529,7 +529,7 @@ def simulate_decoupled(
     rtol: float = 1e-7,
     atol: float | None = None,
     max_step: float = 1e-4,
-    initial: str = "equilibrium",
+    initial: str | None = None,
     q0: ArrayLike | None = None,
     max_events: int = 1_000_000,
     sample_dt: float = 1e-5,
@@ -559,7 +559,7 @@ def simulate_decoupled(
         Largest step of the ODE SDOFs [s] (further capped by the solver within contacts).
     initial, q0
         As in :func:`rattle.simulation.full.simulate_full_model`: baseline initial state; initial gaps [m]
-        (default the full model's static gap for ``"equilibrium"``, else 0), every ``q' = 0``.
+        (default the full model's static gap for ``"equilibrium"`` and ``"windup"``, else 0), every ``q' = 0``.
     max_events : int
         Cap on the contact switches of any one pair.
     sample_dt : float
@@ -618,7 +618,8 @@ def simulate_decoupled(
     nb = base.n_dof
     theta, omega, alpha = bsol.y[rows, :nb], bsol.y[rows, nb:], bsol.extras["alpha"][rows]
     if q0 is None:
-        q_start = full_like.static_gap() if initial == "equilibrium" else np.zeros(len(ps))
+        kind = transmission.excitation.initial_state if initial is None else initial
+        q_start = full_like.static_gap() if kind in ("equilibrium", "windup") else np.zeros(len(ps))
     else:
         q_start = np.broadcast_to(np.asarray(q0, dtype=float), (len(ps),))
     ode = {} if method == "exact" else {"rtol": rtol, "atol": SDOF_ATOL,

@@ -188,7 +188,7 @@ def harmonic_response(
     >>> from rattle.transmission import load_transmission
     >>> hr = harmonic_response(build_baseline(load_transmission(), 1))
     >>> hr.linear, round(float(hr.acceleration_drive("input").amplitudes[0]), 1)
-    (True, 57.1)
+    (True, 325.2)
     """
     if not isinstance(model, BaselineModel):
         raise ParameterError("model", type(model).__name__, "a BaselineModel")

@@ -1,26 +1,34 @@
 """Simulation of the full coupled model (every unladen pair with its backlash inside the torsional
-model, Zhao 2002, eq 2.12) with located contact switches and restarts."""
+model, Zhao 2002, eq 2.12) with located contact switches and restarts.
+
+The model (:class:`rattle.models.full.FullDynamics`) is a gap system of the one event-restart integrator
+:func:`rattle.solvers.piecewise.integrate_piecewise` shared with the rattle SDOF: one smooth law per
+contact regime, every switch of every pair with ``b > 0`` located on the dense output, the restart
+boundary guarded against round-off (the gap ``r θ_d - r ψ`` is a difference of metre-sized values), missed
+excursions recovered from the extrema of the gaps, and a failed bracket never escaping as a raw error.
+"""
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import cumulative_trapezoid, solve_ivp
+from scipy.integrate import cumulative_trapezoid
 
 from rattle.conventions import COAST, DRIVE, FREE
-from rattle.errors import ParameterError, SolverError
+from rattle.errors import ParameterError
 from rattle.models.baseline import PiecewiseLinearLaw
 from rattle.models.full import FullDynamics, FullModel, build_full
 from rattle.perturb import mechanical_scale, perturb_state
 from rattle.simulation.baseline import check_output_times, check_solver_args
-from rattle.solution import ContactEvent, Solution
+from rattle.solution import Solution
+from rattle.solvers.piecewise import IMPLICIT, PiecewiseResult, integrate_piecewise
 from rattle.transmission.spec import Transmission
 
-IMPLICIT_METHODS = ("LSODA", "Radau", "BDF")
+#: Methods that get the analytic Jacobian of the current contact regime.
+IMPLICIT_METHODS = IMPLICIT
 
 
 #: Consecutive zero-length segments tolerated before declaring contact chattering.
@@ -28,6 +36,10 @@ MAX_ZERO_SEGMENTS = 50
 
 
 def initial_regime(q: np.ndarray, b: np.ndarray) -> tuple[int, ...]:
+    """Contact region of every pair from its gap ``q`` [m] and half backlash ``b`` [m].
+
+    ``b = 0`` gives +1 (the linear law ``k q + c q'`` everywhere: one region, no switches).
+    """
     reg = []
     for qj, bj in zip(q, b, strict=True):
         if bj == 0.0:
@@ -37,16 +49,13 @@ def initial_regime(q: np.ndarray, b: np.ndarray) -> tuple[int, ...]:
     return tuple(reg)
 
 
-def _event(sys: Any, j: int, sign: float, direction: float):
-    b = float(sys.b[j])
-
-    def ev(t: float, y: np.ndarray) -> float:
-        q, _ = sys.gaps(y)
-        return float(q[j]) - sign * b
-
-    ev.terminal = True  # type: ignore[attr-defined]
-    ev.direction = direction  # type: ignore[attr-defined]
-    return ev
+def _integrate(sys: Any, y0: np.ndarray, reg0: tuple[int, ...], t0: float, t1: float, t_eval: np.ndarray | None,
+               method: str, rtol: float, atol: Any, max_step: float, max_events: int,
+               labels: Any = None) -> PiecewiseResult:
+    b = np.asarray(sys.b, dtype=float)
+    return integrate_piecewise(sys, (t0, t1), y0, reg0, method=method, rtol=rtol, atol=atol, t_eval=t_eval,
+                               max_step=max_step, tracked=b > 0.0, labels=labels, max_switches=max_events,
+                               max_zero_segments=MAX_ZERO_SEGMENTS)
 
 
 def integrate_contacts(
@@ -62,81 +71,23 @@ def integrate_contacts(
     max_step: float,
     max_events: int,
 ) -> dict[str, Any]:
-    """Integrate region by region, restarting at every contact switch (located as terminal events)."""
-    t, y, reg = t0, np.asarray(y0, dtype=float), list(reg0)
-    ts: list[np.ndarray] = []
-    ys: list[np.ndarray] = []
-    regs: list[np.ndarray] = []
-    events: list[ContactEvent] = []
-    ev_pairs: list[int] = []
-    nlu = 0
-    n_seg = 0
-    zero_run = 0
-    first = True
-    while True:
-        evs, meta = [], []
-        for j, r in enumerate(reg):
-            if sys.b[j] == 0.0:
-                continue
-            if r == FREE:
-                evs += [_event(sys, j, +1.0, +1.0), _event(sys, j, -1.0, -1.0)]
-                meta += [(j, DRIVE, True), (j, COAST, True)]
-            elif r == DRIVE:
-                evs.append(_event(sys, j, +1.0, -1.0))
-                meta.append((j, DRIVE, False))
-            else:
-                evs.append(_event(sys, j, -1.0, +1.0))
-                meta.append((j, COAST, False))
-        te = None
-        if t_eval is not None:
-            sel = (t_eval >= t) if first else (t_eval > t)
-            te = t_eval[sel & (t_eval <= t1)]
-        rt = tuple(reg)
-        jac = sys.jac(rt) if method in IMPLICIT_METHODS else None
-        sol = solve_ivp(sys.fun(rt), (t, t1), y, method=method, t_eval=te, events=evs or None, jac=jac,
-                        rtol=rtol, atol=atol, max_step=max_step)
-        n_seg += 1
-        nlu += int(sol.nlu)
-        if sol.status < 0:
-            raise SolverError(f"integration failed after t = {t:.6g} s: {sol.message}",
-                              {"t": t, "regime": rt, "segments": n_seg})
-        if len(sol.t):
-            tt = np.asarray(sol.t, dtype=float)
-            ts.append(tt)
-            ys.append(np.asarray(sol.y, dtype=float).reshape(y.size, -1).T)
-            regs.append(np.tile(np.array(rt, dtype=float), (tt.size, 1)))
-        first = False
-        if sol.status == 0:
-            break
-        # a terminal event: find the earliest one
-        k_best, t_best = -1, math.inf
-        for k, tk in enumerate(sol.t_events):
-            if tk.size and tk[0] < t_best:
-                k_best, t_best = k, float(tk[0])
-        j, side, entered = meta[k_best]
-        y_ev = sol.y_events[k_best][0]
-        _, dq = sys.gaps(y_ev)
-        events.append(ContactEvent(t=t_best, side=side, entered=entered, velocity=float(dq[j])))
-        ev_pairs.append(j)
-        reg[j] = side if entered else FREE
-        zero_run = zero_run + 1 if t_best <= t else 0
-        if zero_run > MAX_ZERO_SEGMENTS:
-            raise SolverError("contact chattering: repeated zero-length segments",
-                              {"t": t_best, "pair_index": j, "n_events": len(events)})
-        if len(events) > max_events:
-            raise SolverError(f"more than max_events = {max_events} contact switches",
-                              {"t": t_best, "n_events": len(events)})
-        t, y = t_best, y_ev
-        if t >= t1:
-            break
-    if t_eval is None:
-        tt = np.concatenate(ts)
-        keep = np.concatenate([[True], np.diff(tt) > 0])
-        return {"t": tt[keep], "y": np.vstack(ys)[keep], "regime": np.vstack(regs)[keep], "events": events,
-                "event_pairs": ev_pairs, "n_segments": n_seg, "nlu": nlu}
-    return {"t": np.concatenate(ts) if ts else np.zeros(0), "y": np.vstack(ys) if ys else np.zeros((0, y.size)),
-            "regime": np.vstack(regs) if regs else np.zeros((0, len(reg))), "events": events,
-            "event_pairs": ev_pairs, "n_segments": n_seg, "nlu": nlu}
+    """Integrate region by region, restarting at every contact switch: the old dictionary interface.
+
+    A thin adapter of :func:`rattle.solvers.piecewise.integrate_piecewise` for a gap system ``sys``
+    (``b``, ``fun(regime)``, ``jac(regime)``, ``gaps(y)``; pairs with ``b = 0`` are not tracked).
+
+    Returns
+    -------
+    dict
+        ``t`` [s], ``y``, ``regime`` (float, +1/0/-1 per gap), ``events`` (ContactEvent, ``pair`` from
+        ``sys.pair_ids`` when it has them), ``event_pairs`` (gap index of each event), ``n_segments``,
+        ``nlu`` and ``stats`` (all counters of the integrator).
+    """
+    res = _integrate(sys, np.asarray(y0, dtype=float), reg0, t0, t1, t_eval, method, rtol, atol, max_step,
+                     max_events, getattr(sys, "pair_ids", None))
+    return {"t": res.t, "y": res.y, "regime": res.regime.astype(float), "events": res.events,
+            "event_pairs": res.event_gaps, "n_segments": res.stats["n_segments"], "nlu": res.stats["nlu"],
+            "stats": res.stats}
 
 
 def check_common(max_step: float, max_events: int) -> None:
@@ -155,7 +106,7 @@ def simulate_full_model(
     rtol: float = 1e-7,
     atol: float | None = None,
     max_step: float = 1e-4,
-    initial: str = "equilibrium",
+    initial: str | None = None,
     q0: ArrayLike | None = None,
     y0: ArrayLike | None = None,
     max_events: int = 1_000_000,
@@ -179,11 +130,13 @@ def simulate_full_model(
     atol : float, optional
         Absolute tolerance; default 1e-10 rad (angles), 1e-8 rad/s (speeds).
     max_step : float
-        Largest step [s] (bounds missed grazing contacts).
-    initial : {"equilibrium", "rest"}
-        Default initial state (:meth:`FullModel.initial_state`).
+        Largest step [s]; keeps a step shorter than a contact (~3e-4 s), so that an excursion hidden
+        inside one step shows as an extremum of its gap beyond the flank and is recovered.
+    initial : {"equilibrium", "windup", "rest"}, optional
+        Initial state (:meth:`FullModel.initial_state`); default the transmission's
+        ``excitation.initial_state``.
     q0 : float or array_like, optional
-        Initial gaps [m] (default: :meth:`FullModel.static_gap` for ``"equilibrium"``).
+        Initial gaps [m] (default: :meth:`FullModel.static_gap`, except 0 for ``"rest"``).
     y0 : array_like, optional
         Physical initial state ``[theta, psi, theta', psi']`` (overrides ``initial``/``q0``).
     max_events : int
@@ -193,7 +146,8 @@ def simulate_full_model(
     -------
     Solution
         ``y = [theta, psi, theta', psi']`` physical [rad, rad/s]; ``events`` = every contact switch of
-        every pair, time-ordered, with ``stats["event_pairs"]`` the pair id of each; ``extras``:
+        every pair, time-ordered, each with ``ContactEvent.pair`` its pair id (also in
+        ``stats["event_pairs"]``); ``stats`` also ``n_switches``, ``n_segments``, ``n_recovered``; ``extras``:
         ``alpha`` (accelerations from the EOM) [rad/s²], ``q`` [m], ``dq`` [m/s], ``contact_force`` [N],
         ``regime`` (+1 drive, 0 free, -1 coast), ``engine_torque``, ``clutch_windup``, ``clutch_torque``,
         ``mesh_force`` (laden, [N]).
@@ -220,16 +174,16 @@ def simulate_full_model(
     reg0 = initial_regime(q_init, sys.b)
     atol_v = np.concatenate([np.full(N, 1e-10), np.full(N, 1e-8)]) if atol is None else atol
     start = time.perf_counter()
-    out = integrate_contacts(sys, yx, reg0, t0, t1, te, method, rtol, atol_v, max_step, max_events)
+    res = _integrate(sys, yx, reg0, t0, t1, te, method, rtol, atol_v, max_step, max_events, model.pairs)
     wall = time.perf_counter() - start
-    return _full_solution(model, sys, out, method, wall)
+    return _full_solution(model, sys, res, method, wall)
 
 
-def _full_solution(model: FullModel, sys: FullDynamics, out: dict[str, Any], method: str, wall: float) -> Solution:
+def _full_solution(model: FullModel, sys: FullDynamics, res: PiecewiseResult, method: str, wall: float) -> Solution:
     base = model.baseline
     T = base.basis
     m, N = sys.m, sys.N
-    t, y, regime = out["t"], out["y"], out["regime"]
+    t, y, regime = res.t, res.y, res.regime.astype(float)
     x, v = y[:, :N], y[:, N:]
     acc = sys.accel_many(t, x, v, regime)
     theta = np.hstack([x[:, :m] @ T.T, x[:, m:]])
@@ -259,12 +213,13 @@ def _full_solution(model: FullModel, sys: FullDynamics, out: dict[str, Any], met
         "mesh_force": kk * qm,
     }
     pairs = model.pairs
-    order = np.argsort([e.t for e in out["events"]], kind="stable")
-    events = tuple(out["events"][i] for i in order)
-    ev_pairs = tuple(pairs[out["event_pairs"][i]] for i in order)
-    stats = {"nfev": sys.nfev, "njev": sys.njev, "nlu": out["nlu"], "n_segments": out["n_segments"],
-             "n_events": len(events), "event_pairs": ev_pairs, "wall_time": wall, "pairs": pairs,
-             "dof_names": model.dof_names}
+    events = tuple(res.events)  # in time order, each with ContactEvent.pair = its pair id
+    ev_pairs = tuple(pairs[j] for j in res.event_gaps)
+    st = res.stats
+    stats = {"nfev": sys.nfev, "njev": sys.njev, "nlu": st["nlu"], "n_steps": st["n_steps"],
+             "n_segments": st["n_segments"], "n_recovered": st["n_recovered"], "n_switches": len(events),
+             "n_events": len(events), "event_pairs": ev_pairs, "wall_time": wall, "method": method,
+             "pairs": pairs, "dof_names": model.dof_names}
     return Solution(t=t, y=np.hstack([theta, omega]), events=events, solver=method, stats=stats, extras=extras)
 
 

@@ -1,11 +1,17 @@
-"""Optional numba kernel of the fast path of :mod:`rattle.solvers.exact` (``_loop_fast``).
+"""The fast switch loop of :mod:`rattle.solvers.exact` (a harmonic drive with at most one harmonic).
 
-The same arithmetic as the pure-Python loop, line by line, on scalars, written as a
-resumable state machine: whenever the loop needs Python (a segment without a fast
-certificate goes to the general march, a switch with zero velocity needs the drive,
-an error must be raised, or the output arrays are full) it stores its state in ``st``
-and returns a status; the caller does that piece and calls again.  Importing this
-module raises :class:`ImportError` when numba is not installed.
+One loop on scalars (the predict-refine-certify searches of the exact solver's module notes), written
+as a resumable state machine: whenever the loop needs Python (a segment without a fast certificate
+goes to the general march, a switch with zero velocity needs the drive, an error must be raised, or
+the output arrays are full) it stores its state in ``st`` and returns a status; the caller does that
+piece and calls again.  With numba installed the functions are compiled (``@njit``); without it, or
+with ``NUMBA_DISABLE_JIT=1``, they are the same plain Python functions (:data:`COMPILED` is False)
+and :data:`PY_LOOP` is the loop to call, with ``par`` and ``st`` as lists of Python floats (faster
+than numpy scalars in the interpreter).  Both give the same switches, bit for bit on the comparison
+cases of ``tests/test_exact.py``.
+
+Parameters ``par``: 0 b, 1 σ, 2 ω_d, 3 ω_n², 4 G, 5 ω, 6 φ, 7 G Re H, 8 G Im H, 9 constant
+excitation, 10 t0, 11 t1, 12 fastest time scale, 13 max_switches (SI units).
 
 State ``st`` (float64): 0 t, 1 region, 2 start (-1: None), 3 q, 4 v, 5 stuck, 6 n_ev,
 7 n_seg, 8 mode, 9 tau, 10 hs/hit, 11 qq/x_e, 12 vv/v_e, 13-16 coef, 17 new, 18 side,
@@ -22,7 +28,15 @@ import cmath
 import math
 
 import numpy as np
-from numba import njit
+
+try:
+    from numba import njit
+except Exception:  # numba missing or unusable: the same functions, interpreted
+
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
+        """Stand-in for ``numba.njit(cache=True)``: returns the function unchanged."""
+        return lambda f: f
+
 
 _EPS = float(np.finfo(float).eps)
 
@@ -31,7 +45,13 @@ N_STATE = 21
 
 
 @njit(cache=True)
-def _taylor_step(c_, b_, a_, j_, s_cap, m4):  # pragma: no cover - compiled
+def _taylor_step(c_, b_, a_, j_, s_cap, m4):
+    """Certified step ``(s, s_t)`` for a distance with value ``c_ >= 0`` and derivatives ``b_, a_, j_``.
+
+    ``s_t`` is the first positive root of the Taylor quadratic ``c + b s + a s²/2`` (``inf`` if none);
+    ``s <= min(s_t, s_cap)`` is the first positive root of ``c + b s + k s²/2``, a lower bound of the
+    distance on ``[0, min(s_t, s_cap)]`` because its fourth derivative is bounded by ``m4``.
+    """
     if b_ < 0.0:
         d_ = b_ * b_ - 2.0 * a_ * c_
         s_t = 2.0 * c_ / (math.sqrt(d_) - b_) if d_ >= 0.0 else math.inf
@@ -54,7 +74,12 @@ def _taylor_step(c_, b_, a_, j_, s_cap, m4):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _positive_piece(c, d1, d2, d3, ln, m4):  # pragma: no cover - compiled
+def _positive_piece(c, d1, d2, d3, ln, m4):
+    """True if a distance ``c >= 0`` with derivatives ``d1, d2, d3`` at one end stays > 0 on ``(0, ln]``.
+
+    With the fourth derivative bounded by ``m4``, Taylor's theorem (adverse cubic term, quartic
+    remainder bounded with ``s³ <= ln s²``) gives ``d(s) >= c + d1 s + k2 s²``, checked positive.
+    """
     k2 = 0.5 * d2 - ((-d3 if d3 < 0.0 else 0.0) / 6.0 + m4 * ln / 24.0) * ln
     if c + ln * (d1 + k2 * ln) <= 0.0:
         return False
@@ -64,8 +89,14 @@ def _positive_piece(c, d1, d2, d3, ln, m4):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w, sg, w, depth):  # pragma: no cover
-    """Iterative form (depth-first, left half first) of ``exact._certify_free``."""
+def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w, sg, w, depth):
+    """No boundary is touched in free flight on ``(ta, tb)``: adaptive Taylor certificate.
+
+    ``ha``, ``hb``: value and three derivatives of the distance to the target boundary at ``ta``, ``tb``
+    (``b2`` minus it is the distance to the other one); each half is checked from its outer end with
+    :func:`_positive_piece`, and a failing interval is split at its midpoint (depth-first, left half
+    first), ``depth`` times, with the data there from the closed form of the flight.
+    """
     n_max = 2 * depth + 4
     st_t = np.empty((n_max, 2))
     st_h = np.empty((n_max, 2, 4))
@@ -113,8 +144,12 @@ def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w
 
 
 @njit(cache=True)
-def loop_fast(par, st, segs, ev):  # pragma: no cover - compiled
-    """Run the fast loop from the state ``st``; see the module notes."""
+def loop_fast(par, st, segs, ev):
+    """Run the fast loop from the state ``st`` (see the module notes); returns a status.
+
+    Writes segments ``(t, region, c0, c1, c2, c3)`` into ``segs`` (n, 6), events
+    ``(t, side, entered, velocity)`` into ``ev`` (m, 4), and its state back into ``st``.
+    """
     b, sigma, wd, wn2 = par[0], par[1], par[2], par[3]
     g, w, ph, ghr, ghi = par[4], par[5], par[6], par[7], par[8]
     a_c, t0, t1, t_fast, max_switches = par[9], par[10], par[11], par[12], par[13]
@@ -551,7 +586,9 @@ def loop_fast(par, st, segs, ev):  # pragma: no cover - compiled
             if new != 0:
                 ev[n_ev, 0], ev[n_ev, 1], ev[n_ev, 2], ev[n_ev, 3] = t_sw, new, 1.0, v_e
                 n_ev += 1
-        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300:
+        # no progress: a segment below the ulp of t, or no longer than the start kick (a grazing state
+        # whose region flips on round-off, e.g. b = 0 at rest with u = 0)
+        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300 or tau <= kick:
             stuck += 1
             if stuck > 50:
                 st[20], st[19], st[18], st[1], st[6] = t_sw, v_e, side, region, n_ev
@@ -573,3 +610,10 @@ def loop_fast(par, st, segs, ev):  # pragma: no cover - compiled
         t, q, v = t_sw, side * b, v_e
         mode = 0
 
+
+#: True when :func:`loop_fast` is compiled by numba.
+COMPILED = hasattr(loop_fast, "py_func")
+
+
+#: The loop as a plain Python function (the fallback; call it with ``par`` and ``st`` as float lists).
+PY_LOOP = getattr(loop_fast, "py_func", loop_fast)

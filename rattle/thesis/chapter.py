@@ -126,14 +126,25 @@ class Chapter:
         for k, v in times.items():
             self.report.timing(f"{prefix}{k}", v)
 
-    def figure(self, fig, name: str) -> None:
+    #: Resolution of the figures on the book's pages [dots per inch] (the regression PNGs keep their own).
+    PAGE_DPI = 160
+
+    def figure(self, fig, name: str, *, glue: bool = False) -> None:
         """Save ``fig`` (a figure, or the ``(fig, axes)`` pair of a plot function) as ``<name>.png``.
 
-        The regression suite compares that file; the notebook shows the figure at the end of the cell.
+        The regression suite compares that file.  With ``glue=True`` the figure is also glued under
+        ``name`` at :attr:`PAGE_DPI` for a numbered, captioned ``{glue:figure}`` in the chapter's prose,
+        and closed (so the cell shows nothing); otherwise the notebook shows it at the end of the cell.
         """
         if isinstance(fig, tuple):
             fig = fig[0]
         self.report.figure(fig, name)
+        if glue:
+            fig.set_dpi(self.PAGE_DPI)
+            self._glue(name, fig)
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
 
     def glue(self, name: str, value: Any, fmt: str | None = None) -> str:
         """Glue ``value`` (formatted with ``fmt``) for ``{glue:text}`name``` in the chapter's prose; returns it."""

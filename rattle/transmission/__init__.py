@@ -6,6 +6,7 @@ file or dict (every key checked, unknown keys refused); ``mesh_of`` builds a pai
 """
 
 from rattle.transmission.load import (
+    apply_configuration,
     default_transmission_path,
     load_transmission,
     read_transmission_dict,
@@ -14,6 +15,7 @@ from rattle.transmission.load import (
 from rattle.transmission.mesh_of import pair_mesh_stiffness
 from rattle.transmission.spec import (
     CENTRE_DISTANCE_RTOL,
+    INITIAL_STATES,
     SHAFTS,
     ClutchSpec,
     DampingSpec,
@@ -34,6 +36,7 @@ from rattle.transmission.spec import (
 
 __all__ = [
     "CENTRE_DISTANCE_RTOL",
+    "INITIAL_STATES",
     "SHAFTS",
     "ClutchSpec",
     "DampingSpec",
@@ -49,6 +52,7 @@ __all__ = [
     "Station",
     "Synchronizer",
     "Transmission",
+    "apply_configuration",
     "default_transmission_path",
     "load_transmission",
     "pair_geometry",

@@ -17,6 +17,7 @@ from rattle.errors import ParameterError
 from rattle.transmission.checks import DEG, MM, PAIR_FIELD_RANGES, Table, check_real_in, stiffness_choice
 from rattle.transmission.spec import (
     CENTRE_DISTANCE_RTOL,
+    INITIAL_STATES,
     SHAFTS,
     ClutchSpec,
     DampingSpec,
@@ -74,13 +75,19 @@ def read_transmission_dict(path: str | Path | None = None) -> dict[str, Any]:
         raise ParameterError("path", str(p), f"a valid TOML file ({exc})") from None
 
 
-def load_transmission(path: str | Path | None = None) -> Transmission:
+def load_transmission(path: str | Path | None = None, configuration: str | None = None) -> Transmission:
     """Load and validate a transmission description.
 
     Parameters
     ----------
     path : str or Path, optional
         TOML file; default the shipped reconstructed NT350-like set (``rattle/data/nt350.toml``).
+    configuration : str, optional
+        A named variant of the file (its ``[configurations.<name>]`` table of overrides); default the
+        file's own configuration.  The shipped file is the thesis configuration (``"thesis"``: no vehicle
+        inertia, the mean torque reacted at the output, start at rest with the clutch wound up) and has
+        the sensitivity configuration ``"vehicle"`` (the vehicle lumped on the output shaft, start in
+        steady cruise).
 
     Returns
     -------
@@ -101,12 +108,50 @@ def load_transmission(path: str | Path | None = None) -> Transmission:
     (1, [2, 3, 4, 5])
     """
     p = _check_path(path)
-    return transmission_from_dict(read_transmission_dict(p), source=str(p))
+    return transmission_from_dict(read_transmission_dict(p), source=str(p), configuration=configuration)
 
 
-def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Transmission:
+def apply_configuration(data: Mapping[str, Any], configuration: str | None) -> tuple[dict[str, Any], str]:
+    """The description with a named configuration's overrides applied, and the configuration's name.
+
+    A description may hold, besides its own configuration (named by the top-level key ``configuration``,
+    default ``"default"``), named variants in ``[configurations.<name>]`` tables, each a set of dotted keys
+    with the values that replace the file's, e.g. ``"driveline.include_vehicle" = true``.
+
+    Raises
+    ------
+    ParameterError
+        An unknown configuration, or an override of a key the file does not have.
+    """
+    if not isinstance(data, Mapping):
+        raise ParameterError("data", type(data).__name__, "a mapping (the TOML tables)")
+    out = copy.deepcopy(dict(data))
+    variants = out.pop("configurations", {})
+    own = out.pop("configuration", "default")
+    if not isinstance(variants, Mapping) or not all(isinstance(v, Mapping) for v in variants.values()):
+        raise ParameterError("configurations", variants, "tables [configurations.<name>] of dotted keys")
+    if configuration is None or configuration == own:
+        return out, str(own)
+    if configuration not in variants:
+        raise ParameterError("configuration", configuration, f"one of {[own, *variants]}")
+    for dotted, value in variants[configuration].items():
+        parts = str(dotted).split(".")
+        node = out
+        for part in parts[:-1]:
+            node = node.get(part) if isinstance(node, Mapping) else None
+            if not isinstance(node, dict):
+                break
+        if not isinstance(node, dict) or parts[-1] not in node:
+            raise ParameterError(f"configurations.{configuration}.{dotted}", value,
+                                 "an override of a key the description has")
+        node[parts[-1]] = value
+    return out, str(configuration)
+
+
+def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>",
+                           configuration: str | None = None) -> Transmission:
     """Validate a description given as a (TOML-shaped) mapping; see :func:`load_transmission`."""
-    data = copy.deepcopy(dict(data)) if isinstance(data, Mapping) else data
+    data, config_name = apply_configuration(data, configuration)
     root = Table(data, "")
     root.integer("schema_version", 1, 1)
     name = root.string("name")
@@ -301,6 +346,7 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> T
         amplitudes=amps, frequencies=freqs, phases=phases,
         mean_engine_speed=ex.real("mean_engine_speed", "rad/s", lo=0.0),
         firing_order=ex.real("firing_order", "-", lo=0.0, lo_open=True, hi=24.0, default=2.0),
+        initial_state=ex.string("initial_state", INITIAL_STATES, default="equilibrium"),
     )
     ex.done()
 
@@ -311,7 +357,8 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> T
     root.done()
 
     tr = Transmission(
-        name=name, description=description, source=source, engine_inertia=engine_inertia, clutch=clutch,
+        name=name, description=description, source=source, configuration=config_name,
+        engine_inertia=engine_inertia, clutch=clutch,
         input_shaft=shafts["input"], output_shaft=shafts["output"], shear_modulus=shear_modulus,
         elements_per_segment=eps_seg, centre_distance=centre_distance, normal_pressure_angle=alpha_n,
         addendum_coefficient=ha, dedendum_coefficient=hf, pairs=tuple(pairs), synchronizers=tuple(syncs),

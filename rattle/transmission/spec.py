@@ -47,6 +47,12 @@ from rattle._validate import check_int
 from rattle.errors import ParameterError
 from rattle.transmission.checks import PAIR_FIELD_RANGES, check_real_in, range_text
 
+#: How a simulation starts (``excitation.initial_state``): ``"equilibrium"``: the static operating point (clutch
+#: wound up to carry the mean torque, meshes preloaded), every member turning at the mean engine speed;
+#: ``"windup"``: the same static shape at rest (Zhao 2002, §4.6: the system starts at rest, with the mean
+#: torque reacted); ``"rest"``: everything zero.
+INITIAL_STATES = ("equilibrium", "windup", "rest")
+
 #: The two shafts of a two-shaft transaxle; a pair member is named by the shaft it sits on.
 SHAFTS = ("input", "output")
 
@@ -416,6 +422,8 @@ class ExcitationSpec:
     firing_order : float
         Excitation order of the engine: firing pulses per crank revolution [-] (2 for a four-stroke
         in-line four, the default); the firing frequency is ``firing_order`` times the crank speed.
+    initial_state : {"equilibrium", "windup", "rest"}
+        How simulations start by default (see :data:`INITIAL_STATES`).
     """
 
     mean_torque: float
@@ -424,6 +432,7 @@ class ExcitationSpec:
     phases: tuple[float, ...]
     mean_engine_speed: float
     firing_order: float = 2.0
+    initial_state: str = "equilibrium"
 
     def firing_frequency(self, crank_speed_rpm: float) -> float:
         """Firing (excitation) frequency [rad/s] at a crank speed [rpm]: ``order · 2π · rpm / 60``."""
@@ -565,6 +574,9 @@ class Transmission:
         Labels.
     source : str
         Where it was loaded from.
+    configuration : str
+        Which configuration of the file (its own, or a named variant, see
+        :func:`rattle.transmission.load_transmission`).
     engine_inertia : float
         Engine + flywheel [kg·m²].
     clutch : ClutchSpec
@@ -591,6 +603,7 @@ class Transmission:
     name: str
     description: str
     source: str
+    configuration: str
     engine_inertia: float
     clutch: ClutchSpec
     input_shaft: ShaftSpec

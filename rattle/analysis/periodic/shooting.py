@@ -163,7 +163,7 @@ def find_periodic_orbit(problem: PWLProblem, guess: ArrayLike | Orbit | None = N
 
     Examples
     --------
-    >>> from periodic import kahraman_singh
+    >>> from rattle.analysis.periodic import kahraman_singh
     >>> orb = find_periodic_orbit(kahraman_singh(amplitude=0.1, frequency=0.9))
     >>> orb.regime, orb.stable
     ('single_sided', True)

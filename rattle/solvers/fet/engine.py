@@ -673,7 +673,7 @@ class Engine:
                 converged = True
                 break
         if not converged:
-            raise SolverError("FET periodic: Newton did not converge",
+            raise SolverError("FET periodic: no periodic orbit found (Newton did not converge)",
                               {"residual_history": hist, "step_history": steps, "iterations": max_iter})
         hist.append(float(np.max(np.abs(R))))
         return X, list(Jall), list(MAP), {"residual_history": hist, "step_history": steps, "newton_iterations": it}
@@ -706,7 +706,9 @@ def _first_crossing(a: np.ndarray, qg: np.ndarray, xg: np.ndarray, level: float,
             r = r * x + v
         return r
 
-    out = np.nonzero(d > 0.0)[0]
+    # the first sample (ξ = 0) is the element's start: right after a switch it lies on the level and may be
+    # outside by round-off, which is not a crossing; the search starts at the second sample
+    out = np.nonzero(d[1:] > 0.0)[0] + 1
     j_end = int(out[0]) if out.size else xg.size  # first grid sample outside
     lo_hi = None
     tol_near = 1e-3 * (abs(level) + float(np.max(np.abs(qg))))

@@ -59,11 +59,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rattle._validate import check_choice, check_positive, check_real
+from rattle._validate import check_choice, check_count, check_int, check_positive, check_real, check_t_eval
 from rattle.components.contact import BacklashContact
+from rattle.components.drives import as_drive
 from rattle.errors import ParameterError, SolverError
+from rattle.models.pair import RattlePair, RattleProblem
 from rattle.perturb import perturb_state
 from rattle.solution import ContactEvent, Solution
+from rattle.solvers.base import contract_extras, contract_stats, region_before, regions_from_events
 from rattle.solvers.fet.engine import Engine
 from rattle.solvers.fet.floquet import multipliers
 from rattle.solvers.fet.symbolic import check_order
@@ -109,16 +112,44 @@ def _check_mesh(nodes: Any, t0: float | None = None, t1: float | None = None) ->
     return x
 
 
+#: Largest number of elements a FET call may march or assemble (an element costs tens of µs in Python).
+MAX_FET_ELEMENTS = 1_000_000
+
+
 def _uniform_nodes(t0: float, t1: float, h: float | None, n_elements: int | None) -> np.ndarray:
     if n_elements is not None:
         if isinstance(n_elements, bool) or not isinstance(n_elements, int | np.integer) or n_elements < 1:
             raise ParameterError("n_elements", n_elements, "an integer >= 1")
+        check_count("n_elements", n_elements, int(n_elements), MAX_FET_ELEMENTS, "elements")
         return np.linspace(t0, t1, int(n_elements) + 1)
     if h is None:
         raise ParameterError("h", h, "> 0 s (or give n_elements)")
     h = check_positive("h", h, "s")
+    check_count("h", h, (t1 - t0) / h, MAX_FET_ELEMENTS, "elements", "an element length in s?")
     ne = max(1, math.ceil((t1 - t0) / h - 1e-9))
     return np.linspace(t0, t1, ne + 1)
+
+
+#: Largest stable ``ω h`` of the thesis's mixed form with end momentum from the reaction (measured: a
+#: unit-amplitude undamped oscillator stays bounded over 400 elements below these; √12 exactly for k = 1).
+THESIS_STABILITY_LIMIT = {1: 2.0 * math.sqrt(3.0), 2: 3.1, 3: 3.1, 4: 6.2}
+
+
+def _check_thesis_stability(prob: Problem, form: str, order: int, h: float, h_free: float | None = None) -> None:
+    """Refuse an element length beyond the thesis form's conditional stability (it returns garbage there)."""
+    if form != "thesis":
+        return
+    lim = THESIS_STABILITY_LIMIT[order]
+
+    def w_max(k: np.ndarray) -> float:  # highest natural frequency [rad/s] of a stiffness
+        return float(np.sqrt(np.max(np.abs(np.linalg.eigvals(prob.Minv @ k))))) if np.any(k) else 0.0
+
+    w_free = w_max(prob.K0)
+    w_contact = w_max(prob.K0 + prob.kc * np.eye(prob.n)) if prob.backlash else w_free
+    for name, hh, w in (("h", h, w_contact), ("h_free", h if h_free is None else h_free, w_free)):
+        if w * hh > lim:
+            raise ParameterError(name, hh, f"<= {lim / w:.4g} s: the thesis form of order {order} is stable for "
+                                           f"ω h <= {lim:.3g} (ω = {w:.4g} rad/s here); or use form='cg'")
 
 
 # ============================================================================== API
@@ -241,7 +272,7 @@ def solve_fet(
         Element end times ``t`` [s], ``y = (q, q')`` there (for ``form="thesis"`` the
         velocity is the reaction momentum over the mass, which has the nodal order 2k),
         the contact switches as events, ``extras["force"]`` [N] for backlash systems and
-        ``stats`` (``n_elements``, ``n_events``, ``n_newton``, ``wall_time`` ...).
+        ``stats`` (``n_elements``, ``n_switches``, ``n_newton``, ``wall_time`` ...).
 
     Raises
     ------
@@ -284,16 +315,19 @@ def solve_fet(
             raise ParameterError("h", h, "> 0 s (or give n_elements)")
         h = check_positive("h", h, "s")
         hf = check_positive("h_free", h_free, "s") if h_free is not None else h
+        check_count("h", h, (t1 - t0) / min(h, hf), MAX_FET_ELEMENTS, "elements", "an element length in s?")
+        _check_thesis_stability(prob, form, order, h, hf)
         res = eng.march_aligned(t0, t1, yi, h, hf, max_elements=max_elements, dense=dense)
-        stats = {"n_elements": res["n_elements"], "n_cut": res["n_cut"], "n_events": len(res["events"]),
+        stats = {"n_elements": res["n_elements"], "n_cut": res["n_cut"], "n_switches": len(res["events"]),
                  "n_newton": 0, "form": form, "order": order, "mesh": "aligned"}
     else:
         if h_free is not None:
             raise ParameterError("h_free", h_free, "None on a fixed mesh (one element length)")
         nd = _check_mesh(nodes, t0, t1) if nodes is not None else _uniform_nodes(t0, t1, h, n_elements)
+        _check_thesis_stability(prob, form, order, float(np.max(np.diff(nd))))
         check_positive("newton_tol", newton_tol)
         res = eng.march_fixed(nd, yi, jacobian, newton_tol)
-        stats = {"n_elements": nd.size - 1, "n_events": len(res["events"]), "n_newton": res["n_newton"],
+        stats = {"n_elements": nd.size - 1, "n_switches": len(res["events"]), "n_newton": res["n_newton"],
                  "n_nonlinear_elements": res["n_nonlinear"], "form": form, "order": order, "mesh": "fixed",
                  "jacobian": jacobian}
     stats["wall_time"] = time.perf_counter() - tic
@@ -316,6 +350,7 @@ def solve_fet_periodic(
     tol: float = 1e-12,
     max_iter: int = 30,
     saltation: bool = True,
+    settle_periods: int = 60,
 ) -> Solution:
     """Periodic steady state of a ``period``-periodic forcing, with its Floquet multipliers.
 
@@ -355,6 +390,8 @@ def solve_fet_periodic(
     saltation : bool, optional
         Shooting only: apply the saltation matrices at the switches (default).  ``False``
         omits them, which is wrong where the force jumps (kept to show the effect).
+    settle_periods : int, optional
+        Shooting without ``y_guess``: at most this many periods marched from rest before Newton [-].
 
     Returns
     -------
@@ -368,7 +405,16 @@ def solve_fet_periodic(
     ParameterError
         Bad input.
     SolverError
-        Newton did not converge (``diagnostics["residual_history"]``).
+        No orbit found: Newton did not converge, or its matrix ``Φ − I`` is singular (a multiplier at 1:
+        an undamped resonance, a fold, or a neutral free flight); ``diagnostics["residual_history"]``.
+
+    Notes
+    -----
+    Shooting is globalised: without ``y_guess`` the state is first marched from rest over up to
+    ``settle_periods`` periods (until the stroboscopic state stops moving), then Newton's step on
+    ``P(y) − y = 0`` with the monodromy (saltation included) is damped by a backtracking line search on the
+    scaled residual; a singular or ill-conditioned ``Φ − I`` (condition number above 1e12) stops it with a
+    SolverError, never a raw ``LinAlgError`` or a diverged "orbit".
 
     Examples
     --------
@@ -386,6 +432,7 @@ def solve_fet_periodic(
     tol = check_positive("tol", tol)
     if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
         raise ParameterError("max_iter", max_iter, "an integer >= 1")
+    settle_periods = check_int("settle_periods", settle_periods, 0, 100_000)
     prob = Problem(system)
     n = prob.n
     eng = Engine(prob, form, order)
@@ -398,23 +445,23 @@ def solve_fet_periodic(
             raise ParameterError("h", h, "> 0 s (or give n_elements)")
         h = check_positive("h", h, "s")
         hf = check_positive("h_free", h_free, "s") if h_free is not None else h
+        check_count("h", h, T / min(h, hf), MAX_FET_ELEMENTS, "elements per period", "an element length in s?")
         y = perturb_state(_guess_state(y_guess, t0, n), prob.state_scale())
         yi = eng.from_qv(y)
-        hist = []
-        its = 0
-        for its in range(1, max_iter + 1):  # noqa: B007 (its is returned)
-            res = eng.march_aligned(t0, t0 + T, yi, h, hf, monodromy=True)
-            r = res["y"][-1] - yi
-            scale = np.maximum(np.abs(res["y"]).max(axis=0), 1e-300)
-            hist.append(float(np.max(np.abs(r) / scale)))
-            if hist[-1] <= tol:
-                break
-            yi = yi + np.linalg.solve(res["monodromy"] - np.eye(2 * n), -r)
-        else:
-            raise SolverError("FET shooting: Newton did not converge", {"residual_history": hist})
+        settle = 0
+        if y_guess is None:  # march into the basin of an orbit before Newton (a start at rest may be far)
+            yi, settle = _march_into_basin(eng, t0, T, yi, h, hf, n_max=settle_periods)
+        try:
+            res, its, hist = _damped_shooting(eng, t0, T, yi, h, hf, tol, max_iter, n)
+        except SolverError as err:
+            if settle or settle_periods == 0 or "lower the residual" not in str(err):
+                raise
+            # the guess is outside Newton's basin: march into it from there, then shoot again
+            yi, settle = _march_into_basin(eng, t0, T, yi, h, hf, n_max=settle_periods)
+            res, its, hist = _damped_shooting(eng, t0, T, yi, h, hf, tol, max_iter, n)
         Phi = res["monodromy"]
         stats = {"newton_iterations": its, "residual_history": hist, "n_elements": res["n_elements"],
-                 "n_events": len(res["events"]), "mesh": "aligned"}
+                 "n_switches": len(res["events"]), "mesh": "aligned", "settle_periods": settle}
     else:
         if h_free is not None:
             raise ParameterError("h_free", h_free, "None for the global method (fixed mesh)")
@@ -454,7 +501,7 @@ def solve_fet_periodic(
         res = {"t": nodes, "y": np.array(ys), "events": sorted(events, key=lambda ev: ev.t)}
         Phi = Phi_i
         stats = {"newton_iterations": info["newton_iterations"], "residual_history": info["residual_history"],
-                 "step_history": info["step_history"], "n_elements": ne, "n_events": len(events), "mesh": "fixed",
+                 "step_history": info["step_history"], "n_elements": ne, "n_switches": len(events), "mesh": "fixed",
                  "jacobian": jacobian}
     if form == "thesis":  # monodromy in (q, p) -> (q, q')
         Sc = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), prob.Minv]])
@@ -462,6 +509,74 @@ def solve_fet_periodic(
     stats.update({"monodromy": Phi, "floquet_multipliers": multipliers(Phi), "form": form, "order": order,
                   "method": method, "period": T, "wall_time": time.perf_counter() - tic})
     return _solution_from_march(eng, res, f"FET-{form}({order})-periodic-{method}", stats)
+
+
+#: Condition number of ``Φ − I`` above which shooting stops: no isolated orbit (multiplier at 1).
+MAX_SHOOTING_CONDITION = 1e12
+#: Smallest singular value of ``Φ − I`` (relative to ``max(1, |Φ|)``) below which a Floquet multiplier sits at 1:
+#: an undamped resonance (measured 4e-9 for x'' + x = cos t over 2π; a damping ratio of 0.05 gives 0.27).
+MIN_SHOOTING_SINGULAR_VALUE = 1e-6
+
+
+def _march_into_basin(eng: Engine, t0: float, T: float, yi: np.ndarray, h: float, hf: float,
+                      n_max: int) -> tuple[np.ndarray, int]:
+    """March whole periods until the stroboscopic state moves by < 1e-6 of its size (at most ``n_max``)."""
+    k = 0
+    for k in range(1, max(int(n_max), 0) + 1):
+        res = eng.march_aligned(t0, t0 + T, yi, h, hf)
+        y_new = res["y"][-1]
+        if not np.all(np.isfinite(y_new)):
+            raise SolverError("FET shooting: the transient march diverged", {"periods": k})
+        size = np.abs(res["y"]).max(axis=0)
+        change = np.max(np.abs(y_new - yi) / np.maximum(size, max(1e-3 * float(size.max()), 1e-300)))
+        yi = y_new
+        if change < 1e-6:
+            break
+    return yi, k
+
+
+def _damped_shooting(eng: Engine, t0: float, T: float, yi: np.ndarray, h: float, hf: float, tol: float,
+                     max_iter: int, n: int) -> tuple[dict, int, list[float]]:
+    """Newton on ``P(y) − y`` with a backtracking line search and a singularity check."""
+
+    def period(z: np.ndarray) -> tuple[dict, np.ndarray, float]:
+        res = eng.march_aligned(t0, t0 + T, z, h, hf, monodromy=True)
+        r = res["y"][-1] - z
+        size = np.abs(res["y"]).max(axis=0)  # per component, floored: a static orbit has no speed scale
+        scale = np.maximum(size, max(1e-3 * float(size.max()), 1e-300))
+        norm = float(np.max(np.abs(r) / scale))
+        return res, r, norm if math.isfinite(norm) else math.inf
+
+    hist: list[float] = []
+    res, r, norm = period(yi)
+    for its in range(1, max_iter + 1):
+        hist.append(norm)
+        if norm <= tol:
+            return res, its, hist
+        J = res["monodromy"] - np.eye(2 * n)
+        if np.all(np.isfinite(J)):
+            sv = np.linalg.svd(J, compute_uv=False)
+            cond = float(sv[0] / sv[-1]) if sv[-1] > 0.0 else math.inf
+            near_one = sv[-1] < MIN_SHOOTING_SINGULAR_VALUE * max(1.0, float(np.abs(res["monodromy"]).max()))
+        else:
+            cond, near_one = math.inf, True
+        if near_one or not cond < MAX_SHOOTING_CONDITION:
+            raise SolverError("FET shooting: no isolated periodic orbit (Φ − I is singular: a Floquet multiplier "
+                              "at 1, e.g. an undamped resonance or a fold)",
+                              {"residual_history": hist, "condition": cond, "t0": t0, "period": T})
+        dz = np.linalg.solve(J, -r)
+        lam = 1.0
+        while True:  # backtracking: accept the first step that lowers the residual
+            cand, r_c, n_c = period(yi + lam * dz)
+            if n_c < (1.0 - 1e-4 * lam) * norm or lam < 1e-4:
+                break
+            lam *= 0.5
+        if not n_c < norm:
+            raise SolverError("FET shooting: the damped Newton step does not lower the residual",
+                              {"residual_history": [*hist, n_c], "t0": t0, "period": T})
+        yi, res, r, norm = yi + lam * dz, cand, r_c, n_c
+    raise SolverError("FET shooting: no periodic orbit found (Newton did not converge)",
+                      {"residual_history": [*hist, norm]})
 
 
 def _guess_state(y_guess: Any, t0: float, n: int) -> np.ndarray:
@@ -501,9 +616,12 @@ def solve_pair_fet(
     h: float | None = None,
     h_free: float | None = None,
     mesh: str = "aligned",
+    t_eval: ArrayLike | None = None,
     **kwargs: Any,
 ) -> Solution:
     """FET solution of the rattle SDOF of one unladen pair (eq 2.10/2.11), same call as ``solve_pair``.
+
+    The method ``"fet"`` of :func:`rattle.solvers.solve` (contract of :mod:`rattle.solvers.base`).
 
     Parameters
     ----------
@@ -522,14 +640,35 @@ def solve_pair_fet(
     h_free : float, optional
         Free-flight element length [s]; default a 60th of the shortest drive period
         (or ``50 h`` when the drive has no frequency).  Ignored on a fixed mesh.
+    t_eval : array_like, optional
+        Output times [s], sorted, inside ``t_span``: elements end exactly there (``stops`` of the
+        aligned mesh; added to the nodes of a fixed mesh), so the output has the nodal accuracy.
+        Default: every element end.
     **kwargs
         Passed to :func:`solve_fet`.
 
     Returns
     -------
     Solution
-        As :func:`solve_fet`.
+        Element ends (or ``t_eval``) ``t`` [s], ``y = (q, q')``, the switches, ``extras`` ``force`` [N]
+        (law of the labelled region), ``drive`` ``u`` [m/s²], ``driving_acceleration`` [rad/s²],
+        ``region`` (+1/0/-1, from the switches), ``stats`` (``n_switches``, ``n_segments`` (contact-region
+        stretches), ``n_elements``, ``method`` "fet", ``wall_time`` [s] ...).
+
+    Raises
+    ------
+    ParameterError
+        Bad input.
+    SolverError
+        The FET march failed (see :func:`solve_fet`).
     """
+    wall0 = time.perf_counter()
+    if not isinstance(pair, RattlePair):
+        raise ParameterError("pair", pair, "a RattlePair")
+    as_drive(driving_acceleration)
+    prob = RattleProblem(pair, driving_acceleration, t_span, y0)
+    t0, t1 = prob.t_span
+    te = check_t_eval(t_eval, t0, t1)
     osc = BacklashOscillator.from_pair(pair, driving_acceleration)
     if h is None:
         h = 0.8 / pair.natural_frequency
@@ -538,5 +677,26 @@ def solve_pair_fet(
         h_free = 2 * math.pi / wmax / 60 if wmax > 0 else 50 * h
     if mesh == "fixed":
         h_free = None
-    return solve_fet(osc, t_span, y0, form=form, order=order, h=h, h_free=h_free, mesh=mesh, **kwargs)
-
+    if te is not None:
+        if mesh == "fixed":
+            base = kwargs.pop("nodes", None)
+            base = _check_mesh(base, t0, t1) if base is not None else _uniform_nodes(
+                t0, t1, h, kwargs.pop("n_elements", None))
+            kwargs["nodes"] = np.unique(np.concatenate([base, te]))
+        else:
+            extra = kwargs.pop("stops", None)
+            kwargs["stops"] = te if extra is None else np.concatenate([te, np.asarray(extra, dtype=float).ravel()])
+    sol = solve_fet(osc, prob.t_span, prob.y0, form=form, order=order, h=h, h_free=h_free, mesh=mesh, **kwargs)
+    t, y = sol.t, sol.y
+    if te is not None:
+        idx = np.minimum(np.searchsorted(t, te, side="left"), t.size - 1)
+        if not np.array_equal(t[idx], te):
+            raise SolverError("FET: an output time is not an element end", {"t": float(te[np.argmax(t[idx] != te)])})
+        t, y = te, y[idx]
+    events = sol.events
+    region = regions_from_events(t, events, region_before(events, float(sol.y[0, 0]), float(sol.y[0, 1]),
+                                                          pair.half_backlash))
+    extras = contract_extras(pair, driving_acceleration, t, y, region)
+    n_seg = 1 + len({e.t for e in events})
+    stats = contract_stats(dict(sol.stats), "fet", len(events), n_seg, wall0)
+    return Solution(t=t, y=y, events=events, solver=sol.solver, stats=stats, extras=extras)

@@ -1,0 +1,162 @@
+"""The thesis's levels: the configuration its figures imply, and the studies that test it.
+
+Zhao (2002) prints few numbers, but its figures' axes fix levels: the driving gear turns about 6 rad in 1 s
+(Fig 2.13), the input shaft about 25 rad in 3 s (Fig 4.9), the pinion's speed stays within −10…20 rad/s,
+and the drag that ends rattle lies between 0.15 and 0.2 N·m (Figs 5.4, 5.6–5.10).  These studies compute
+our counterparts in the thesis configuration (the shipped description: no vehicle inertia, the mean torque
+reacted at the output, start at rest with the clutch wound up) and, where the configuration decides a
+verdict, in the sensitivity configuration (``configuration="vehicle"``: the vehicle on the output shaft).
+
+* :func:`implied_inertia` — the chain inertia a drift from rest implies, ``J = τa / (ω · mean speed)``;
+* :func:`drag_modes` — the rattle mode at the drag torques of Figs 5.6–5.10 and the drag that ends impacts;
+* :func:`contact_stiffness_study` — E1 and the peak contact force against the unladen contact stiffness,
+  with the plausible range of a lightly loaded steel flank.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from rattle.analysis.explorer import build_explorer, explore
+from rattle.transmission import Transmission, load_transmission, transmission_from_dict
+from rattle.transmission.load import read_transmission_dict
+
+__all__ = [
+    "FIG_5_6_TO_5_10_DRAGS",
+    "PLAUSIBLE_FLANK_STIFFNESS",
+    "contact_stiffness_study",
+    "drag_modes",
+    "implied_inertia",
+    "transmission_with",
+]
+
+#: Drag torques of Figs 5.6–5.10 [N·m] and the mode each figure shows (Zhao 2002, §5.3).
+FIG_5_6_TO_5_10_DRAGS = (0.0, 0.05, 0.10, 0.15, 0.20)
+
+#: Plausible stiffness of a lightly loaded (rattling) steel flank [N/m]: from a crowning-dominated contact
+#: length at a few newtons (about 2e7) to the ISO 6336 single-tooth-pair value of the full face (2.4e8 for
+#: the 17 mm 2nd gear); see the chapter on parameters and :func:`contact_stiffness_study`.
+PLAUSIBLE_FLANK_STIFFNESS = (2.0e7, 2.4e8)
+
+
+def implied_inertia(torque_amplitude: float, frequency: float, angle: float, time: float) -> float:
+    """Chain inertia [kg·m²] that a drift from rest implies.
+
+    From rest, ``J θ'' = τa sin ωt`` (the mean torque reacted) gives ``θ' = τa (1 − cos ωt)/(J ω)``, so the
+    chain turns at the mean speed ``τa/(J ω)``: an angle ``θ`` after ``t`` means ``J = τa t / (ω θ)``.
+
+    Parameters
+    ----------
+    torque_amplitude : float
+        ``τa`` [N·m].
+    frequency : float
+        ``ω`` [rad/s].
+    angle : float
+        Angle turned [rad].
+    time : float
+        After this time [s].
+
+    Examples
+    --------
+    >>> round(implied_inertia(40.0, 38.8, 6.0, 1.0), 3)   # Fig 2.13: about 6 rad in 1 s
+    0.172
+    """
+    return torque_amplitude * time / (frequency * angle)
+
+
+def transmission_with(overrides: dict[str, Any], configuration: str | None = None,
+                      base: Transmission | None = None) -> Transmission:
+    """The shipped description (or ``base``'s file) with dotted-key overrides, validated again."""
+    src = None if base is None else base.source
+    data = read_transmission_dict(src)
+    for dotted, value in overrides.items():
+        node = data
+        *parents, leaf = dotted.split(".")
+        for part in parents:
+            node = node[part]
+        node[leaf] = value
+    return transmission_from_dict(data, source=f"{src or 'nt350.toml'} with {overrides}",
+                                  configuration=configuration)
+
+
+def _steady(tr: Transmission, speed: int, pair: int, drag: float, settle: int, n: int, spp: int) -> Any:
+    return explore(build_explorer(tr, speed, pair), drag_torque=drag, settle_periods=settle, n_periods=n,
+                   samples_per_period=spp)
+
+
+def drag_modes(transmission: Transmission | None = None, drags: Sequence[float] = FIG_5_6_TO_5_10_DRAGS, *,
+               speed: int = 1, pair: int = 2, settle_periods: int = 6, n_periods: int = 24,
+               samples_per_period: int = 2048, bisection_steps: int = 12) -> dict[str, Any]:
+    """Steady rattle mode, E1 and impacts at each drag torque, and the drag at which impacts stop.
+
+    The explorer's fast path (harmonic drive of the linearised baseline, exact SDOF) after
+    ``settle_periods`` periods, averaged over ``n_periods``.  The drag that ends impacts is bisected
+    between the last drag with impacts and the first without (``bisection_steps`` halvings).
+
+    Returns
+    -------
+    dict
+        ``drags`` [N·m], ``modes``, ``e1``, ``impacts_per_period``, ``no_impact_drag`` [N·m] (None if
+        impacts never stop in the range) and ``configuration``.
+    """
+    tr = load_transmission() if transmission is None else transmission
+    kw = {"settle": settle_periods, "n": n_periods, "spp": samples_per_period}
+    rows = [_steady(tr, speed, pair, float(d), **kw) for d in drags]
+    out = {"configuration": tr.configuration, "drags": [float(d) for d in drags], "modes": [r.mode for r in rows],
+           "e1": [r.e1 for r in rows], "impacts_per_period": [r.impacts_per_period for r in rows]}
+    hit = [r.impacts_per_period > 0 for r in rows]
+    stop = None
+    if hit[0] and not all(hit):
+        j = hit.index(False)
+        lo, hi = float(drags[j - 1]), float(drags[j])
+        for _ in range(bisection_steps):
+            mid = 0.5 * (lo + hi)
+            if _steady(tr, speed, pair, mid, **kw).impacts_per_period > 0:
+                lo = mid
+            else:
+                hi = mid
+        stop = 0.5 * (lo + hi)
+    out["no_impact_drag"] = stop
+    return out
+
+
+def contact_stiffness_study(stiffnesses: Sequence[float] = tuple(np.geomspace(1e6, 3e8, 8)), *,
+                            speed: int = 1, pairs: Sequence[int] = (2, 3, 4, 5), settle_periods: int = 6,
+                            n_periods: int = 24, samples_per_period: int = 4096) -> dict[str, Any]:
+    """E1, peak contact force and mode of each pair against the unladen contact stiffness (thesis config).
+
+    ``mesh.unladen_mean_stiffness`` is set to each value for every unladen pair (the contact damping
+    ``c = 2ζ√(k m_e)`` follows), and the steady response is computed on the explorer's fast path.
+
+    Returns
+    -------
+    dict
+        ``k`` [N/m]; per pair ``e1``, ``max_force_N``, ``modes``; the fitted exponents of E1 and of the
+        peak force against k (log-log slope), and ``plausible`` (:data:`PLAUSIBLE_FLANK_STIFFNESS`).
+    """
+    ks = [float(k) for k in stiffnesses]
+    per_pair: dict[str, dict[str, list[Any]]] = {str(p): {"e1": [], "max_force_N": [], "modes": []} for p in pairs}
+    for k in ks:
+        tr = transmission_with({"mesh.unladen_mean_stiffness": k})
+        for p in pairs:
+            r = explore(build_explorer(tr, speed, p), settle_periods=settle_periods, n_periods=n_periods,
+                        samples_per_period=samples_per_period)
+            row = per_pair[str(p)]
+            row["e1"].append(r.e1)
+            row["max_force_N"].append(r.max_force)
+            row["modes"].append(r.mode)
+    lk = np.log(ks)
+    slopes = {p: {"e1": float(np.polyfit(lk, np.log(v["e1"]), 1)[0]),
+                  "max_force": float(np.polyfit(lk, np.log(v["max_force_N"]), 1)[0])}
+              for p, v in per_pair.items() if len(ks) > 1 and min(v["e1"]) > 0}
+    return {"k": ks, "pairs": per_pair, "slopes": slopes, "plausible": list(PLAUSIBLE_FLANK_STIFFNESS)}
+
+
+def stiffness_for(target: float, ks: Sequence[float], values: Sequence[float]) -> float:
+    """The stiffness [N/m] at which a power law fitted to ``values(ks)`` reaches ``target`` (log-log)."""
+    slope, icpt = np.polyfit(np.log(ks), np.log(values), 1)
+    return float(math.exp((math.log(target) - icpt) / slope))
