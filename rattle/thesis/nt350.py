@@ -438,7 +438,9 @@ def unladen_mesh_study(tr: Transmission, rigid: BaselineModel, n_periods: int, s
     Statistics over the periods after ``skip``: impacts per period, E1 (the drive as the reference), peak force.
     """
     pair2, drive = thesis_pair(), thesis_drive()
-    omega_pinion = float(rigid.initial_state()[rigid.n_dof + rigid.dof_names.index("input")])
+    # the mesh passes at the nominal engine speed (the one whose firing frequency is the excitation's), not at
+    # the drift speed of a run that starts at rest
+    omega_pinion = float(rigid.initial_state("equilibrium")[rigid.n_dof + rigid.dof_names.index("input")])
     mesh2 = pair_mesh_stiffness(tr.pair(2), pair2.reference_stiffness, member="input")
     pair2_tv = dataclasses.replace(pair2, stiffness=lambda t: mesh2.at_time(t, omega_pinion),
                                    damping_ratio=None, damping_coefficient=pair2.damping)
