@@ -23,3 +23,6 @@ parts:
     chapters:
       - file: book/ledger
       - file: book/references
+  - caption: The package
+    chapters:
+      - file: book/api

@@ -2,11 +2,19 @@
 
 A reproduction of W. Zhao's 2002 PhD dissertation on gear rattle in automotive
 transmissions (U. Maryland); full reference in ``book/references.md``.  Units and signs: see
-:mod:`rattle.conventions`.  Data flow, one way::
+:mod:`rattle.conventions`.  The folders are the layers of the data flow, lowest first; a module
+imports only from its own layer or lower ones (``tests/test_layers.py`` enforces it)::
 
-    transmission (TOML) -> components (excitation, clutch, mesh, contact)
-      -> models (baseline, rattle pair, full) -> solvers (ODE with events, exact, FET)
-        -> Solution -> indices / modes -> plots, ledger rows
+    conventions, errors, perturb, solution   base: units and signs, exceptions, the one result type
+    components/    physics laws and drive signals: excitation, clutch, mesh, contact, drives
+    transmission/  the validated gearbox description (TOML -> Transmission), mesh stiffness of a pair
+    models/        equations of motion, no integration: baseline, rattle pair (RattleProblem), full
+    solvers/       integrate a model: solve(problem, method) over METHODS (exact, FET, SciPy ODE);
+                   one piecewise integrator with certified contact switches for every model
+    simulation/    pipelines: baseline -> driving-gear motion -> decoupled SDOFs; full; four-DOF
+    analysis/      what a solution means: impacts, indices E1-E4, modes, sweeps, maps, periodic orbits
+    viz/           figure functions, the explorer and the dashboard
+    thesis/        the reproduction layer: each chapter's studies and figures, the ledger
 
 The names below are the public API; submodules hold the details.
 """
@@ -24,7 +32,7 @@ from rattle.components.mesh import MeshStiffness
 from rattle.errors import ParameterError, RattleError, SolverError
 from rattle.models.baseline import build_baseline, natural_frequencies
 from rattle.models.full import build_full
-from rattle.models.pair import RattlePair, thesis_drive, thesis_pair
+from rattle.models.pair import RattlePair, RattleProblem, thesis_drive, thesis_pair
 from rattle.simulation.baseline import driving_gear_motion, simulate_baseline
 from rattle.simulation.decoupled import simulate_decoupled
 from rattle.simulation.four_dof import simulate_four_dof
@@ -33,12 +41,13 @@ from rattle.solution import ContactEvent, Solution
 from rattle.solvers.exact import solve_pair_exact
 from rattle.solvers.fet.solve import solve_fet, solve_fet_periodic, solve_pair_fet
 from rattle.solvers.fet.systems import BacklashOscillator, LinearSystem
-from rattle.solvers.pair_methods import solve_pair
+from rattle.solvers.pair_methods import METHODS, solve, solve_pair
 from rattle.transmission.load import load_transmission
 from rattle.transmission.mesh_of import pair_mesh_stiffness
 from rattle.transmission.spec import Transmission
 
 __all__ = [
+    "METHODS",
     "BacklashContact",
     "BacklashOscillator",
     "ClutchDamper",
@@ -51,6 +60,7 @@ __all__ = [
     "PiecewiseLinearDrive",
     "RattleError",
     "RattlePair",
+    "RattleProblem",
     "Solution",
     "SolverError",
     "Transmission",
@@ -74,6 +84,7 @@ __all__ = [
     "simulate_decoupled",
     "simulate_four_dof",
     "simulate_full",
+    "solve",
     "solve_fet",
     "solve_fet_periodic",
     "solve_pair",

@@ -97,3 +97,22 @@ def test_typed_verdict_in_json_is_rejected(tmp_path):
     (tmp_path / "nb" / "ledger.json").write_text(json.dumps([data]))
     with pytest.raises(ParameterError):
         render_page(tmp_path)
+
+
+def test_chapter_box_lists_results_and_counts_the_rest(tmp_path):
+    from rattle.thesis.ledger import read_notebook_rows, render_chapter_box, render_summary
+
+    _page(tmp_path)
+    rows = read_notebook_rows(tmp_path / "nb")
+    box = render_chapter_box(rows)
+    assert box.startswith(":::{admonition} Ours vs Zhao (2002): 1 reproduced, 1 partly, 1 implemented as printed, "
+                          "1 shown")
+    # the two result rows of Table 2.1 are listed, the as-printed Fig 2.2 and the schematic only counted
+    assert box.count("{ref}`Table 2.1 <zhao-table-2-1>`") == 2 and "Fig 2.2 <" not in box
+    assert "2 further row(s)" in box and box.rstrip().endswith(":::")
+    assert render_chapter_box([]) == ""
+    assert read_notebook_rows(tmp_path / "absent") == []
+    summary = render_summary(tmp_path, ("Table 2.1",))
+    assert "Of the 31 thesis items, 1 partly, 1 implemented as printed, 1 shown, 28 not built yet" in summary
+    assert "over the 4 computed rows: 1 reproduced, 1 partly, 1 implemented as printed, 1 shown." in summary
+    assert summary.count("| {ref}`Table 2.1") == 2

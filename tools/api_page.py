@@ -48,16 +48,18 @@ def render() -> str:
              "The data flow runs down the layers below; a module imports only from its own layer or lower",
              "ones (enforced by `tests/test_layers.py`).", "", "## Public names", "",
              "The names `from rattle import ...` gives; each is documented in its module below.", ""]
-    lines += [", ".join(f"`{n}`" for n in sorted(rattle.__all__)), ""]
+    lines += [", ".join(f"`{n}`" for n in sorted(rattle.__all__)), "",
+              "```{eval-rst}", ".. automodule:: rattle", "```", ""]
     for title, prefixes, what in LAYERS:
         members = [m for m in mods if any(m == p or m.startswith(p + ".") for p in prefixes)]
         if not members:
             continue
         lines += [f"## {title}", "", f"{what[0].upper()}{what[1:]}.", ""]
         for m in members:
-            importlib.import_module(m)
-            lines += [f"### `{m}`", "", "```{eval-rst}", f".. automodule:: {m}", "   :members:",
-                      "   :show-inheritance:", "```", ""]
+            mod = importlib.import_module(m)
+            # a package's docstring only: its names are documented in the module that defines them
+            opts = [] if hasattr(mod, "__path__") else ["   :members:", "   :show-inheritance:"]
+            lines += [f"### `{m}`", "", "```{eval-rst}", f".. automodule:: {m}", *opts, "```", ""]
     return "\n".join(lines) + "\n"
 
 

@@ -16,7 +16,10 @@ Steps
    to ``<root>/_build/results/<notebook>/``.  Any cell error aborts the build.
 3. Stage the book sources in ``<root>/_build/stage`` with the executed
    notebooks and the reproduction ledger generated from the JSON results.
-4. ``jupyter-book build -W -n --keep-going`` on the stage: any Sphinx warning
+4. Put each chapter's "ours vs Zhao (2002)" box under its title and the book-wide summary in the
+   introduction (from the chapters' ledger rows); write the ledger page and the API page
+   (``tools/api_page.py``) into the stage.
+5. ``jupyter-book build -W -n --keep-going`` on the stage: any Sphinx warning
    (including a notebook cell writing to stderr) fails the build.
 
 The HTML lands in ``<root>/_build/html`` (``index.html`` redirects to the
@@ -43,6 +46,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from rattle.thesis import ledger  # noqa: E402
+from tools import api_page  # noqa: E402
 
 
 def toc_files(repo: Path = REPO) -> list[str]:
@@ -203,6 +207,33 @@ def stage_sources(stage: Path) -> None:
     shutil.copytree(REPO / "book", stage / "book", dirs_exist_ok=True)
 
 
+#: Ledger items whose rows the introduction's summary lists: where the configuration decides the verdict.
+HEADLINE_ITEMS = ("Fig 2.13/2.14", "Table 2.1", "Fig 5.4", "Fig 5.6-5.10")
+#: The line of ``book/intro.md`` that the book-wide summary replaces (a MyST comment: invisible unstaged).
+SUMMARY_MARKER = "% results summary: generated at build"
+
+
+def inject_results(stage: Path, results: Path, notebooks: list[str]) -> None:
+    """Put each chapter's "ours vs Zhao (2002)" box under its title, and the book-wide summary in the
+    introduction, all generated from the rows the notebooks computed (``results/<notebook>/ledger.json``)."""
+    for name in notebooks:
+        box = ledger.render_chapter_box(ledger.read_notebook_rows(results / Path(name).name))
+        if not box:
+            continue
+        path = stage / f"{name}.ipynb"
+        nb = nbformat.read(path, as_version=4)
+        first = next(c for c in nb.cells if c.cell_type == "markdown")
+        lines = first.source.splitlines()
+        at = next((i for i, line in enumerate(lines) if line.startswith("# ")), -1) + 1
+        first.source = "\n".join([*lines[:at], "", box, *lines[at:]])
+        nbformat.write(nb, path)
+    intro = stage / "book" / "intro.md"
+    text = intro.read_text()
+    if SUMMARY_MARKER not in text:
+        raise SystemExit(f"[book] {intro.name} has no line {SUMMARY_MARKER!r} for the results summary")
+    intro.write_text(text.replace(SUMMARY_MARKER, ledger.render_summary(results, HEADLINE_ITEMS)))
+
+
 def build(mode: str = "full", root: Path = REPO, jobs: int = 1) -> Path:
     """Run every step; return the path of ``index.html``. Raises on any failure."""
     from tools.vendor_assets import vendor_assets
@@ -217,7 +248,9 @@ def build(mode: str = "full", root: Path = REPO, jobs: int = 1) -> Path:
     vendor_assets(REPO / "book" / "_static" / "vendor")
     stage_sources(stage)
     timings = execute_notebooks(toc_notebooks(), mode, results, stage, jobs=jobs)
+    inject_results(stage, results, toc_notebooks())
     (stage / "book" / "ledger.md").write_text(ledger.render_page(results))
+    (stage / "book" / "api.md").write_text(api_page.render())
     print("[book] running jupyter-book (Sphinx, -W -n --keep-going) ...", flush=True)
     log = build_dir / "sphinx.log"
     cmd = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(stage), "--path-output", str(root),

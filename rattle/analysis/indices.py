@@ -1,7 +1,7 @@
 r"""Rattle indices E1–E4 and impact statistics of a backlash (rattle) pair.
 
-Definitions
------------
+Definitions of the indices
+--------------------------
 Let :math:`T = 2\pi/\omega` [s] be the period of the engine (flywheel)
 excitation and let the window :math:`W = [t_0, t_0 + nT)` cover an integer
 number ``n`` of periods, normally in steady state.  The time average is

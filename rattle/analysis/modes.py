@@ -17,8 +17,8 @@ The impacts are the contact *entries* :math:`(t_j, s_j)`, :math:`s_j = +1`
 :math:`K` of excitation periods :math:`T = 2\pi/\omega` that fits in
 ``t_span``, i.e. :math:`[t_0, t_0 + KT)`.
 
-Definitions
------------
+Definitions of the modes
+------------------------
 * A *visit* is a maximal run of consecutive impacts on the same side;
   ``impacts_per_visit`` = impacts / visits in the window (the first and the
   last run may be cut by the window edges).  ``n_crossings`` = visits − 1.

@@ -802,7 +802,7 @@ class BaselineDynamics:
         return a
 
     def accel_many(self, t: np.ndarray, Z: np.ndarray, V: np.ndarray) -> np.ndarray:
-        """Vectorised :meth:`accel` over rows of ``Z``, ``V`` (shape (n_t, m)) at times ``t``."""
+        """Vectorised ``accel`` over rows of ``Z``, ``V`` (shape (n_t, m)) at times ``t``."""
         d = Z @ self.cl_vec
         tcl = np.asarray(self.model.clutch.torque(d), dtype=float)
         A = (self.a_load[None, :] + np.asarray(self.tau.torque(t), dtype=float)[:, None] * self.m_tau[None, :]

@@ -305,7 +305,7 @@ class FullDynamics:
         return a
 
     def accel_many(self, t: np.ndarray, X: np.ndarray, V: np.ndarray, regime: np.ndarray) -> np.ndarray:
-        """Vectorised :meth:`accel` over rows (each row with its own region set)."""
+        """Vectorised ``accel`` over rows (each row with its own region set)."""
         out = np.zeros_like(X)
         d = X @ self.cl_vec
         common = (np.asarray(self.bd.tau.torque(t), dtype=float)[:, None] * self.m_tau[None, :]

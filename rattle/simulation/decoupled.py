@@ -68,7 +68,7 @@ DRIVE_SAMPLE_DT = 1.0e-4
 #: Driving-gear motions of stage 1 (module docstring).
 DRIVES = ("sampled", "harmonic")
 
-#: Interpolations of a sampled drive: ``"auto"`` is linear for the exact solver, cubic for the ODE solvers.
+#: The interpolations of a sampled drive — ``"auto"`` is linear for the exact solver, cubic for the ODE solvers.
 INTERPOLATIONS = ("auto", "linear", "cubic")
 
 #: SDOF methods of stage 2 (those of :func:`rattle.solvers.pair_methods.solve_pair`).

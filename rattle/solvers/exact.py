@@ -40,7 +40,7 @@ so the root is obtained to round-off without a separate bracketing stage.
 This general march is used for every drive.
 
 Fast path (a :class:`~rattle.components.drives.HarmonicDrive` with at most one harmonic, the
-canonical case): the switch loop of :mod:`rattle.solvers._exact_kernel`, one loop on scalar
+canonical case): the switch loop of ``rattle.solvers._exact_kernel``, one loop on scalar
 ``math``/``cmath`` arithmetic with per-call constants, compiled by numba when it is installed
 (``accelerate``, :data:`ACCELERATE`) and otherwise run as the same plain Python function.  Each switch
 is found by *predict, refine, certify*; whenever a certificate fails, that segment is handed to the

@@ -413,8 +413,16 @@ def read_rows(results: Path) -> list[LedgerRow]:
     """All rows found in ``results/*/ledger.json``."""
     rows: list[LedgerRow] = []
     for path in sorted(Path(results).glob("*/ledger.json")):
-        rows.extend(LedgerRow(**{k: v for k, v in r.items() if k in _FIELDS}) for r in json.loads(path.read_text()))
+        rows.extend(read_notebook_rows(path.parent))
     return rows
+
+
+def read_notebook_rows(directory: Path) -> list[LedgerRow]:
+    """The rows of one notebook's results directory (``directory/ledger.json``; none when it is absent)."""
+    path = Path(directory) / "ledger.json"
+    if not path.exists():
+        return []
+    return [LedgerRow(**{k: v for k, v in r.items() if k in _FIELDS}) for r in json.loads(path.read_text())]
 
 
 def item_verdict(rows: list[LedgerRow]) -> str:
@@ -497,6 +505,12 @@ def render_page(results: Path) -> str:
         "shown for comparison only. Our parameters are reconstructed ({doc}`parameters`), so levels that",
         "depend on the proprietary data are argued in the chapters.",
         "",
+        "Every row is computed in the book's primary configuration, the thesis's own (no vehicle inertia on the",
+        "output shaft, the mean torque reacted there, a start from rest at the clutch's static wind-up): the",
+        "thesis's Fig 2.13 (pinion rotation and speed from rest) and Figs 5.6–5.10 (modes over tenths of a",
+        "newton-metre of drag) rule out a vehicle inertia on the output shaft. Where that choice decides a",
+        "verdict, the chapter shows the vehicle configuration beside it ({doc}`intro`).",
+        "",
         f"**Items:** {len(items)} thesis items: {_counts_text(per_item)}. An item takes the weakest verdict of",
         f"its result rows; {n_result_items} items have results to compare.",
         "",
@@ -524,6 +538,63 @@ def render_page(results: Path) -> str:
         lines.append("")
         if reasons:
             lines += [f"The claims, and how each chapter-{chapter} verdict was decided:", "", *reasons, ""]
+    return "\n".join(lines) + "\n"
+
+
+def _box_table(rows: list[LedgerRow], link: bool) -> list[str]:
+    lines = ["| item | Zhao (2002) | ours | ours / thesis | verdict |", "|---|---|---|---|---|"]
+    for r in rows:
+        ref = f"{{ref}}`{_cell(r.id)} <{r.anchor}>`" if (link and r.anchor) else _cell(r.id)
+        factor = "-" if r.factor is None else _num(r.factor)
+        lines.append(f"| {ref} | {_cell(r.thesis)} | {_cell(r.ours)} | {factor} | **{r.verdict}** |")
+    return lines
+
+
+def render_chapter_box(rows: list[LedgerRow]) -> str:
+    """MyST of a chapter's "ours vs Zhao (2002)" box: its verdict counts and its result rows.
+
+    ``tools/book.py`` puts it under the title of each chapter page at build, from the rows the chapter
+    computed, so the page opens with its results. Rows that only check an input, an identity or a
+    construction are counted, not listed. An empty string when the chapter has no rows.
+
+    Examples
+    --------
+    >>> row = LedgerRow("Fig 2.2", "f", "1 N", "1.1 N", "reproduced", factor=1.1)
+    >>> print(render_chapter_box([row]).splitlines()[0])
+    :::{admonition} Ours vs Zhao (2002): 1 reproduced
+    """
+    if not rows:
+        return ""
+    counts = {v: 0 for v in VERDICTS}
+    for r in rows:
+        counts[r.verdict] += 1
+    shown = [r for r in rows if r.verdict in RESULT_VERDICTS]
+    lines = [f":::{{admonition}} Ours vs Zhao (2002): {_counts_text(counts)}", ":class: tip", ""]
+    if shown:
+        lines += ["The comparisons this page computes (thesis level, ours, their factor and the computed",
+                  "verdict; the {doc}`/book/ledger` explains each verdict):", "", *_box_table(shown, link=True), ""]
+    n_printed = counts["implemented as printed"] + counts["shown"]
+    if n_printed:
+        which = f"{n_printed} further row(s)" if shown else f"This page's {n_printed} row(s)"
+        lines += [f"{which} check an input, an identity or a construction, or show a schematic:",
+                  "*implemented as printed* / *shown*, which the {doc}`/book/ledger` does not count as reproduced.",
+                  ""]
+    lines.append(":::")
+    return "\n".join(lines) + "\n"
+
+
+def render_summary(results: Path, headline: tuple[str, ...] = ()) -> str:
+    """MyST of the book-wide summary for the introduction: item and row counts per verdict, and the rows of
+    the ``headline`` items (thesis level, ours, factor, verdict), all from the computed rows under ``results``.
+    """
+    items = load_items()
+    rows = read_rows(results)
+    per_item, per_row = summary_counts(items, rows)
+    lines = [f"Of the {len(items)} thesis items, {_counts_text(per_item)} (an item takes the weakest verdict",
+             f"of its rows); over the {len(rows)} computed rows: {_counts_text(per_row)}.", ""]
+    head = [r for h in headline for r in rows if r.id == h]
+    if head:
+        lines += ["The results that decide the configuration question:", "", *_box_table(head, link=True), ""]
     return "\n".join(lines) + "\n"
 
 

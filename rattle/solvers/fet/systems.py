@@ -13,11 +13,11 @@ from rattle._validate import check_nonnegative, check_positive
 from rattle.components.contact import BacklashContact
 from rattle.errors import ParameterError
 
-#: Formulations: the thesis form made consistent (primal/HLVA + reaction momentum), and cG(k).
+#: The formulations — the thesis form made consistent (primal/HLVA + reaction momentum), and cG(k).
 FORMS = ("thesis", "cg")
 
 
-#: Meshes of the IVP march: elements aligned on contact switches, or a fixed mesh (thesis).
+#: The meshes of the IVP march — elements aligned on contact switches, or a fixed mesh (thesis).
 MESHES = ("aligned", "fixed")
 
 
