@@ -17,7 +17,7 @@ import numpy as np
 from rattle.errors import SolverError
 
 #: Contact regions of a backlash pair (see rattle.conventions): +1 drive side (q > b),
-#: 0 separated (|q| <= b),
+#: 0 separated (``|q| <= b``),
 #: -1 coast side (q < -b).
 CONTACT_SIDES = {1: "drive", 0: "free", -1: "coast"}
 

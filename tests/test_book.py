@@ -90,3 +90,57 @@ def test_parameter_page_is_built(built_book):
     for section in ("engine-excitation", "clutch-damper", "shafts-and-stations", "gear-pairs-and-meshes",
                     "synchronisers", "driveline-and-vehicle", "damping"):
         assert f'id="{section}"' in text, f"parameters page lacks section {section}"
+
+
+#: What must never reach a built page: an absolute path of the build machine, or an object's repr.
+LEAKS = {
+    "absolute path": re.compile(r"(?<![\w.:/])/(?:work|home|tmp|root|Users|private|var/folders)/[\w.+-]+"),
+    "object repr": re.compile(r"&lt;[\w.]+ object at 0x[0-9a-f]+&gt;|<[\w.]+ object at 0x[0-9a-f]+>"),
+}
+
+
+def _page_text(html: str) -> str:
+    """The page's visible text and attributes, without its scripts (MathJax, require.js configuration)."""
+    return re.sub(r"<script\b.*?</script>", "", html, flags=re.S)
+
+
+@pytest.mark.parametrize("page", toc_files())
+def test_pages_leak_no_paths_or_reprs(built_book, page):
+    text = _page_text((built_book / f"{page}.html").read_text())
+    for what, pattern in LEAKS.items():
+        found = sorted(set(pattern.findall(text)))
+        assert not found, f"{page}: {what} in the built page: {found[:5]}"
+
+
+def test_leak_patterns_catch_what_they_should():
+    assert LEAKS["absolute path"].search("<pre>saved to /work/main/_build/x.png</pre>")
+    assert LEAKS["absolute path"].search("'/tmp/rk-abc/k'")
+    assert not LEAKS["absolute path"].search('<a href="https://example.org/work/x">')
+    assert not LEAKS["absolute path"].search('src="../_static/work/x.png"')
+    assert LEAKS["object repr"].search("&lt;rattle.models.pair.RattlePair object at 0x7f00&gt;")
+
+
+@pytest.mark.parametrize("name", toc_notebooks())
+def test_chapter_opens_with_its_results_box(built_book, book_results, name):
+    """Every chapter that computes ledger rows shows them in a box under its title (generated at staging)."""
+    from rattle.thesis.ledger import read_notebook_rows
+
+    rows = read_notebook_rows(book_results / name.split("/")[-1])
+    if not rows:
+        pytest.skip(f"{name} computes no ledger rows")
+    text = (built_book / f"{name}.html").read_text()
+    assert "Ours vs Zhao (2002)" in text, f"{name}: no results box"
+    assert text.index("Ours vs Zhao (2002)") < text.index("<h2"), f"{name}: the results box is not first"
+
+
+def test_api_page_documents_the_public_names(built_book):
+    import rattle
+
+    text = (built_book / "book" / "api.html").read_text()
+    objects = {n: getattr(rattle, n) for n in rattle.__all__}
+    documented = [f"{o.__module__}.{o.__qualname__}" for o in objects.values() if hasattr(o, "__qualname__")]
+    missing = [name for name in documented if f'id="{name}"' not in text]
+    assert len(documented) > 30 and not missing, f"public names without an entry on the API page: {missing}"
+    for name in ("rattle.solvers.pair_methods.solve", "rattle.transmission.load.load_transmission",
+                 "rattle.analysis.indices.e1"):
+        assert f'id="{name}"' in text, f"the API page has no entry {name}"

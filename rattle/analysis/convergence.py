@@ -24,7 +24,7 @@ def fitted_rate(h: ArrayLike, errors: ArrayLike, scale: float = 1.0) -> tuple[fl
     errors : array_like
         Errors at those lengths (units of the solution).
     scale : float, optional
-        Size of the solution (max |y|, same units), > 0.
+        Size of the solution (``max |y|``, same units), > 0.
 
     Returns
     -------

@@ -130,14 +130,14 @@ def driven_gear_acceleration(
 
 @dataclass(frozen=True)
 class ImpactSpeeds:
-    """Impact speeds |dq/dt| at contact entry over a set of impacts.
+    """Impact speeds ``|dq/dt|`` at contact entry over a set of impacts.
 
     Attributes
     ----------
     n : int
         Number of impacts.
     mean, max, rms : float or None
-        Mean, maximum and root-mean-square of |dq/dt| [m/s]; None when ``n == 0``.
+        Mean, maximum and root-mean-square of ``|dq/dt|`` [m/s]; None when ``n == 0``.
     """
 
     n: int
@@ -242,7 +242,7 @@ def impact_statistics(
 ) -> ImpactStatistics:
     """Counts, speeds, rates and region occupancy from the contact events.
 
-    Impacts are the contact *entries*; the impact speed is |dq/dt| at entry
+    Impacts are the contact *entries*; the impact speed is ``|dq/dt|`` at entry
     (:class:`~rattle.solution.ContactEvent`).  The region at each instant follows
     from the event sequence (entry on side s → region s; exit → free), so the
     time fractions are exact to the event-location accuracy.

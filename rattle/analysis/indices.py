@@ -665,7 +665,7 @@ class Pulse:
     peak : float
         Signed acceleration at the peak [rad/s²].
     t_begin, t_end : float
-        Where |a| crosses ``level`` × |peak| on each side (linear interpolation
+        Where ``|a|`` crosses ``level`` × ``|peak|`` on each side (linear interpolation
         between samples; clipped at the window edges) [s].
     """
 

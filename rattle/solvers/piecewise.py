@@ -220,7 +220,7 @@ def integrate_piecewise(
     max_switches : int, optional
         Cap on the number of switches [-].
     max_zero_segments : int, optional
-        Consecutive segments shorter than 8 ε·max(1, |t|) tolerated [-].
+        Consecutive segments shorter than ``8 ε·max(1, |t|)`` tolerated [-].
 
     Returns
     -------
