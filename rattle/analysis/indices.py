@@ -28,8 +28,8 @@ The overall index of one speed is the root-sum-square over its unladen pairs,
 :math:`E_{1,speed} = \sqrt{\sum_j E_{1,j}^2}` (Zhao (2002), §4.5).
 
 The thesis printed E1 and E2 legibly; the OCR lost eqs 4.10–4.11, so the
-:math:`I_i` weighting of E3/E4 is a reconstruction (``/work/shared/spec``
-parameters.md §3, tag [A]).  Passing ``inertias=None`` gives the unweighted
+:math:`I_i` weighting of E3/E4 is a reconstruction (``book/parameters.md#readings-of-garbled-equations``,
+tag [A]).  Passing ``inertias=None`` gives the unweighted
 fallback :math:`\sum_i\langle\ddot\theta_i^2\rangle` and
 :math:`\sum_i\ddot\theta_{i,p}^2\delta t_i`.
 
@@ -57,7 +57,7 @@ offered; each returns weighted samples :math:`(t_k, a_k, w_k)` with
     mean square of the derivative of the piecewise-linear velocity interpolant,
     so it does not depend on how densely the solver sampled a smooth part.
     With ``kind="acceleration"`` it is the trapezoid rule on the native grid.
-``"uniform"`` (default, recommended by parameters.md §3)
+``"uniform"`` (default, recommended in book/parameters.md#readings-of-garbled-equations)
     The signal is linearly interpolated onto a uniform grid of
     ``samples_per_period`` intervals per period over the window; velocities
     are differentiated with second-order central differences
@@ -75,7 +75,7 @@ offered; each returns weighted samples :math:`(t_k, a_k, w_k)` with
 ``kind="acceleration"`` uses supplied accelerations (e.g. computed from the
 equations of motion) instead of differentiating velocities.
 
-Ambiguities kept as options (parameters.md §3, [A])
+Ambiguities kept as options (book/parameters.md#readings-of-garbled-equations, [A])
 ---------------------------------------------------
 * ``form="rms"`` in :func:`e1` returns the ratio of RMS values (the square root
   of the mean-square ratio), one candidate explanation of the thesis's E1 < 1.

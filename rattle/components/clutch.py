@@ -13,7 +13,7 @@ breakpoints ``beta1 > 0 > beta2 > beta3`` [rad]:
     \\end{cases}
 
 The OCR of eq 2.13 is garbled; this is the continuous reading of
-``shared/spec/parameters.md`` §5.2.  The torque is continuous by
+``book/parameters.md#clutch-damper``.  The torque is continuous by
 construction and has no drive-side stop.  Hysteresis (dry friction) is not in
 the thesis model (Zhao 2002, §6.3 lists it as future work) and is not
 modelled here.
@@ -75,7 +75,7 @@ class ClutchDamper:
 
     @classmethod
     def reconstructed(cls) -> ClutchDamper:
-        """Reconstructed NT350-like damper (parameters.md §5.2, tag [R]).
+        """Reconstructed NT350-like damper (book/parameters.md#clutch-damper, tag [R]).
 
         K1..K4 = 900, 30, 450, 5000 N·m/rad; breakpoints +3°, −3°, −13°
         (−13° is the only number legible in Zhao 2002, Fig 2.12).

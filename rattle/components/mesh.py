@@ -1,7 +1,7 @@
 """Mesh stiffness of a helical gear pair: Cai's tooth-pair function, synthesis, calibration.
 
 Tooth-pair stiffness (Cai 1995 as used by Zhao 2002, §4.3.1, eqs 4.1-4.2; the
-OCR is garbled, this is the reconstruction of ``shared/spec/parameters.md``
+OCR is garbled, this is the reconstruction of ``book/parameters.md#gear-pairs-and-meshes``
 §2.3).  With ``s = t / t_z`` the time since the pair entered contact in units
 of the transverse-base-pitch period ``t_z``:
 
@@ -18,7 +18,7 @@ of the transverse-base-pitch period ``t_z``:
 
     C_a = 0.322(\\beta[°] - 5) + 0.23\\,b/H - 23.26 .
 
-Synthesized pair stiffness (§4.3.2; dossier §2.4): successive tooth pairs
+Synthesized pair stiffness (§4.3.2; book/parameters.md#gear-pairs-and-meshes): successive tooth pairs
 enter contact one base pitch apart, so
 
 .. math::
@@ -30,7 +30,7 @@ enter contact one base pitch apart, so
 member of ``z`` teeth turning at ``Omega``; in the driving member's angle
 ``phi`` the period is ``2\\pi/z`` and ``s = z\\phi/(2\\pi)``.
 
-Calibration (dossier §2.6): Cai's absolute ``k_p`` (eqs 4.3-4.5) is not
+Calibration (book/parameters.md#gear-pairs-and-meshes): Cai's absolute ``k_p`` (eqs 4.3-4.5) is not
 recoverable from the OCR, so ``k_p`` is scaled so that ``\\bar K`` equals a
 target mean, by default ISO 6336-1 ``c_{\\gamma\\alpha} b`` with
 
@@ -61,11 +61,12 @@ if TYPE_CHECKING:
     pass
 
 
-#: Cai tooth-pair time normalisations (dossier §2.3): "B" half contact duration (default), "A" eps_alpha t_z.
+#: Cai tooth-pair time normalisations, "B" half contact duration (default) and "A" eps_alpha t_z
+#: (book/parameters.md#gear-pairs-and-meshes).
 NORMALIZATIONS = ("A", "B")
 
 
-#: ISO 6336-1 Method B single-stiffness polynomial C1..C9 [mm·µm/N] (dossier §2.3, [P-m]).
+#: ISO 6336-1 Method B single-stiffness polynomial C1..C9 [mm·µm/N] (book/parameters.md#gear-pairs-and-meshes, [P-m]).
 ISO6336_COEFFICIENTS = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182)
 
 
@@ -113,7 +114,7 @@ def tooth_pair_stiffness(
     kp : float
         Pitch-point stiffness [N/m], > 0.
     normalization : {"B", "A"}
-        Time normalisation (dossier §2.3).
+        Time normalisation (book/parameters.md#gear-pairs-and-meshes).
 
     Returns
     -------
@@ -147,7 +148,7 @@ def iso6336_mean_stiffness(
     x1: float = 0.0,
     x2: float = 0.0,
 ) -> float:
-    """Mean mesh stiffness ``c_gamma_alpha * b`` of ISO 6336-1 (dossier §2.6) [N/m].
+    """Mean mesh stiffness ``c_gamma_alpha * b`` of ISO 6336-1 (book/parameters.md#gear-pairs-and-meshes) [N/m].
 
     Parameters
     ----------
@@ -286,7 +287,10 @@ class MeshStiffness:
         return float((np.max(k) - np.min(k)) / self.mean)
 
     def calibrated(self, target_mean: float) -> MeshStiffness:
-        """Copy with ``kp`` scaled so that the mean equals ``target_mean`` [N/m] (dossier §2.6)."""
+        """Copy with ``kp`` scaled so that the mean equals ``target_mean`` [N/m].
+
+        See book/parameters.md#gear-pairs-and-meshes.
+        """
         target = check_positive("target_mean", target_mean, "N/m")
         return replace(self, kp=self.kp * target / self.mean)
 

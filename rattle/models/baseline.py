@@ -27,7 +27,7 @@ Governing equations (Zhao 2002, §2.4.1, eq 2.9), physical coordinates
 * ``f_0`` holds these drag reactions and the road load ``-T_{road}`` on the
   output-shaft station where the driveline is lumped.
 
-How the mean torque is reacted (dossier §5.1, [A]).  The thesis's 3-DOF model
+How the mean torque is reacted (book/parameters.md#driveline-and-vehicle, [A]).  The thesis's 3-DOF model
 has no ground, so 150 N·m would accelerate the whole chain.  By default
 (``driveline.road_load = "cruise"``) the vehicle inertia is lumped at the output
 shaft and a constant road-load torque equal to the mean engine torque reflected
@@ -40,7 +40,7 @@ preloaded) turning at the mean engine speed ``Omega_0``.  With ``road_load =
 ``a = r^T f_mean / r^T M r`` and the "static" shape is the quasi-static one in
 that accelerating frame.
 
-Damping (dossier §1, [A]): ``"modal"`` builds ``C = M Phi diag(2 zeta omega) Phi^T M``
+Damping (book/parameters.md#damping, [A]): ``"modal"`` builds ``C = M Phi diag(2 zeta omega) Phi^T M``
 from the elastic modes of the system linearised at the operating point (the
 clutch at its tangent stiffness there), so the rigid-body rotation is undamped
 and cruise is steady; ``"rayleigh"`` uses ``alpha M + beta K`` fitted to the first

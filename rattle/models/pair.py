@@ -265,18 +265,18 @@ class RattleProblem:
 
 
 # ------------------------------------------------------------ canonical case
-#: Excitation frequency of the thesis speed-1 case, eq 4.12 [rad/s] (parameters.md §1, §7).
+#: Excitation frequency of the thesis speed-1 case, eq 4.12 [rad/s] (book/parameters.md#engine-excitation).
 THESIS_DRIVE_FREQUENCY = 38.8
 
 
 #: Driving-gear acceleration amplitude [rad/s²] from a rigid-driveline estimate:
 #: torque amplitude 40 N·m (eq 4.12) over engine+flywheel 0.12 kg·m² plus clutch hub and
-#: input shaft 3.0e-3 kg·m² (parameters.md §1, §5.1), i.e. 40 / 0.123 ≈ 325 rad/s².
+#: input shaft 3.0e-3 kg·m² (book/parameters.md#shafts-and-stations), i.e. 40 / 0.123 ≈ 325 rad/s².
 THESIS_DRIVE_AMPLITUDE = 40.0 / (0.12 + 3.0e-3)
 
 
 def thesis_pair(damping_ratio: float = 0.05, drag_torque: float = 0.0, half_backlash: float = 1.25e-4) -> RattlePair:
-    """Speed-1, pair-2 unladen pair of the reconstructed NT350 (parameters.md §4.3).
+    """Speed-1, pair-2 unladen pair of the reconstructed NT350 (book/parameters.md#gear-pairs-and-meshes).
 
     Driven (loose) 2nd-speed gear on the output shaft, ``I = 1.05e-3`` kg·m²,
     ``r_b,driven = 43.72e-3`` m, driving pinion ``r_b,driving = 20.65e-3`` m,
@@ -285,7 +285,7 @@ def thesis_pair(damping_ratio: float = 0.05, drag_torque: float = 0.0, half_back
     Parameters
     ----------
     damping_ratio : float, optional
-        Mesh damping ratio ``ζ`` [-] (default 0.05, parameters.md §5.3).
+        Mesh damping ratio ``ζ`` [-] (default 0.05, book/parameters.md#damping).
     drag_torque : float, optional
         Drag torque on the loose gear [N·m] (0 in the Ch. 2/4 runs).
     half_backlash : float, optional

@@ -21,10 +21,10 @@ ISO 21771 notation), with normal module ``m_n``, normal pressure angle
 
 with ``a = r_1 + r_2`` the centre distance.  Zhao (2002), §4.4, states that all
 five NT350 pairs have ``epsilon > 2.5``; the reconstructed set of
-``shared/spec/parameters.md`` §4.3 satisfies it.
+``book/parameters.md#gear-pairs-and-meshes`` satisfies it.
 
-Which member drives and which floats (Zhao 2002, §2.2.1 and §4.6.2; dossier
-§4.2): in speed ``n`` the synchroniser locks the loose member of pair ``n`` to
+Which member drives and which floats (Zhao 2002, §2.2.1 and §4.6.2;
+book/parameters.md#gear-pairs-and-meshes): in speed ``n`` the synchroniser locks the loose member of pair ``n`` to
 its shaft, so pair ``n`` is *laden* and its input-shaft member drives.  Every
 other pair is *unladen*: its fixed member (on whichever shaft) drives and its
 loose member floats on the other shaft through the backlash.
@@ -468,7 +468,7 @@ class MeshSpec:
     damping_ratio : float
         Contact damping ratio of an unladen pair [-].
     normalization : str
-        Cai tooth-pair normalisation, ``"A"`` or ``"B"`` (dossier §2.3).
+        Cai tooth-pair normalisation, ``"A"`` or ``"B"`` (book/parameters.md#gear-pairs-and-meshes).
     iso_CM, iso_CR, iso_CB : float
         ISO 6336-1 correction factors [-].
     """
@@ -658,7 +658,7 @@ class Transmission:
         -------
         SpeedConfig
             The laden pair is driven by its input-shaft member; each unladen pair is driven by its
-            fixed member and its loose member floats (Zhao 2002, §4.6.2; dossier §4.2).
+            fixed member and its loose member floats (Zhao 2002, §4.6.2; book/parameters.md#gear-pairs-and-meshes).
         """
         n = self.check_speed(n)
         laden_pair = self.pair(n)
