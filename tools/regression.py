@@ -43,6 +43,7 @@ Usage
 -----
     python tools/regression.py update --results DIR --perturbed DIR1 DIR2 ...   # new baselines + spread
     python tools/regression.py check  [--results DIR]   # print differences, exit 1 on failure
+    python tools/regression.py propose --results DIR --perturbed DIR1 ...  # TOML classes for new keys
 """
 
 from __future__ import annotations
@@ -373,6 +374,45 @@ def update(results: Path, perturbed: list[Path], notebooks: list[str], tolerance
     return 1 if problems else 0
 
 
+def propose(results: Path, perturbed: list[Path], notebooks: list[str], tolerances: dict) -> str:
+    """TOML entries for the quantities and figures that ``tolerances.toml`` does not cover yet, classed by
+    their measured spread: a starting point to review, never applied automatically.
+
+    A number the perturbed runs do not move is *deterministic* (rtol 1e-9); one they move is *statistical*
+    (tolerance K·s from the spread, with a round-off floor rtol 1e-6); a label all runs agree on is
+    *categorical*; a label that flips is listed as a comment (report it as a count or share instead).
+    Figures the runs do not move by more than 0.5 RMS are *pixel* (rms 2), the others *summary*.
+    """
+    out = []
+    for nb in notebooks:
+        table = tolerances.get(nb, {}).get("numbers", {})
+        runs = [load_quantities(results / nb)] + [load_quantities(p / nb) for p in perturbed]
+        spread = measure_spread(runs)
+        lines = []
+        for key, sp in sorted(spread.items()):
+            if _class_of(key, table)[0] is not None:
+                continue
+            if sp.get("unstable"):
+                lines.append(f"# {key}: changes shape under perturbation: {sp['values']}")
+            elif "values" in sp:
+                lines.append(f'"{key}" = {{ class = "categorical" }}' if len(sp["values"]) == 1
+                             else f"# {key}: a label that flips under perturbation: {sp['values']}")
+            elif all(lo == hi for lo, hi in zip(_elements(sp["min"]), _elements(sp["max"]), strict=True)):
+                lines.append(f'"{key}" = {{ class = "deterministic", rtol = 1e-9, atol = 1e-12 }}')
+            else:
+                lines.append(f'"{key}" = {{ class = "statistical", rtol = 1e-6, atol = 1e-12 }}')
+        if lines:
+            out += [f"[{nb}.numbers]", *lines, ""]
+        fig_table = tolerances.get(nb, {}).get("figures", {})
+        figs = figure_spread(results / nb, [p / nb for p in perturbed]) if perturbed else {}
+        flines = [f'"{name}" = {{ class = "pixel", rms = 2.0 }}' if rms <= 0.5
+                  else f'"{name}" = {{ class = "summary", by = [] }}  # moved by RMS {rms:.2f}'
+                  for name, rms in sorted(figs.items()) if tolerance_for(name, fig_table) is None]
+        if flines:
+            out += [f"[{nb}.figures]", *flines, ""]
+    return "\n".join(out)
+
+
 def class_counts(tolerances: dict, notebooks: list[str], baselines: Path | None = None) -> dict[str, int]:
     """How many regression quantities and figures fall in each class (for the notes and the README)."""
     counts = dict.fromkeys((*CLASSES, "unclassified", *FIGURE_CLASSES), 0)
@@ -394,7 +434,7 @@ def main(argv: list[str] | None = None) -> int:
     from tools.book import toc_notebooks
 
     parser = argparse.ArgumentParser(description="papermill regression baselines")
-    parser.add_argument("action", choices=("update", "check", "classes"))
+    parser.add_argument("action", choices=("update", "check", "classes", "propose"))
     parser.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
     parser.add_argument("--perturbed", type=Path, nargs="*", default=[], help="results of the perturbed runs")
     args = parser.parse_args(argv)
@@ -402,6 +442,9 @@ def main(argv: list[str] | None = None) -> int:
     tolerances = load_tolerances()
     if args.action == "update":
         return update(args.results, args.perturbed, notebooks, tolerances)
+    if args.action == "propose":
+        print(propose(args.results, args.perturbed, notebooks, tolerances))
+        return 0
     if args.action == "classes":
         print(json.dumps(class_counts(tolerances, notebooks)))
         return 0
