@@ -2,7 +2,7 @@
 
     python -m rattle map TRANSMISSION.toml --speeds 1,2,3,4,5 --engine-speed 800:4000:33 \\
         --torque-amplitude 0:80:9 --drag 0:0.2:5 [--backlash-scale 0.9:1.1:3] [--damping-ratio 0.05] \\
-        --out DIR [--workers N | --scheduler ADDRESS]
+        --out DIR [--workers N | --scheduler ADDRESS] [--method batch|explore]
 
 Ranges are ``start:stop:count`` (inclusive), lists ``a,b,c`` or single values, in the units of the
 book's conventions page: engine speed in rpm at the crank (the firing frequency is the engine's
@@ -61,7 +61,8 @@ def cmd_map(args: argparse.Namespace) -> int:
         bar = tqdm(total=n, unit="case", file=sys.stderr, desc="rattle map")
     try:
         rmap = rattle_map(tr, grid, executor=executor, batch_size=args.batch_size, settle_periods=args.settle_periods,
-                          n_periods=args.periods, progress=None if bar is None else bar.update)
+                          n_periods=args.periods, samples_per_period=args.samples_per_period, method=args.method,
+                          progress=None if bar is None else bar.update)
     finally:
         if bar is not None:
             bar.close()
@@ -96,6 +97,10 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--batch-size", type=int, default=256, help="cases per batch, the unit of work (default 256)")
     m.add_argument("--settle-periods", type=int, default=2, help="excitation periods skipped (default 2)")
     m.add_argument("--periods", type=int, default=6, help="excitation periods averaged (default 6)")
+    m.add_argument("--samples-per-period", type=int, default=1024,
+                   help="uniform samples per period for E1 (default 1024)")
+    m.add_argument("--method", choices=("batch", "explore"), default="batch",
+                   help="batch: the batch kernel (default); explore: the explorer case by case (reference)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")
     m.set_defaults(func=cmd_map)
     return parser

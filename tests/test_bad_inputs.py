@@ -234,6 +234,14 @@ def cases() -> list[Case]:
                                                                                   max_switches=True))
     add(S("max_switches"), "exact: switch limit reached", lambda: r.solve_pair_exact(pair(), drive(), (0.0, 10.0),
                                                                                      max_switches=20))
+    # a start on the contact boundary at rest under zero forcing at t0 (sin drive, no drag): round-off keeps
+    # the state on the boundary; without the grazing limit the loop crawled on until memory ran out
+    add(S("progress"), "exact: start on the boundary at rest, zero forcing at t0", lambda: r.solve_pair_exact(
+        pair(), drive(), (0.0, 0.2), (1.25e-4, 0.0)))
+    add(S("progress"), "exact: start on the coast boundary at rest, zero forcing at t0", lambda: r.solve_pair_exact(
+        pair(), drive(), (0.0, 0.2), (-1.25e-4, 0.0)))
+    add(A, "exact: start just inside the boundary at rest", lambda: r.solve_pair_exact(
+        pair(), drive(), (0.0, 0.2), (1.25e-4 * (1 - 1e-12), 0.0)).y)
     add(P("pair"), "exact: pair None", lambda: r.solve_pair_exact(None, drive(), (0.0, 0.1)))
     add(P("drive"), "exact: drive a function", lambda: r.solve_pair_exact(pair(), math.sin, (0.0, 0.1)))
     add(P("t_eval"), "exact: 1e9 output times", lambda: r.solve_pair_exact(pair(), drive(), (0.0, 1.0),

@@ -16,7 +16,7 @@ from rattle import load_transmission
 from rattle.analysis import maps
 from rattle.analysis.explorer import build_explorer, explore
 from rattle.analysis.maps import MAP_COLUMNS, MapGrid, map_cases, parse_values, rattle_map
-from rattle.errors import ParameterError
+from rattle.errors import ParameterError, SolverError
 
 REPO = Path(__file__).resolve().parents[1]
 GEARBOX_B = REPO / "tests" / "data" / "gearbox_b.toml"
@@ -68,6 +68,7 @@ def test_map_rows_equal_explore_per_case(tr_b):
 
 
 def test_a_failing_case_is_a_row_and_the_others_survive(tr_b, monkeypatch):
+    """Per-case path: a bug injected into explore for some cases."""
     real = maps.explore
 
     def flaky(model, **kw):
@@ -77,11 +78,29 @@ def test_a_failing_case_is_a_row_and_the_others_survive(tr_b, monkeypatch):
 
     monkeypatch.setattr(maps, "explore", flaky)
     grid = MapGrid(speeds=(1,), engine_speed_rpm="150", torque_amplitude="20,60", drag_torque="0,0.05")
-    rmap = rattle_map(tr_b, grid)
+    rmap = rattle_map(tr_b, grid, method="explore")
     failed = [r for r in rmap.rows if r["status"] == "failed"]
     assert len(failed) == len(tr_b.speed(1).unladen) and all("ZeroDivisionError" in r["message"] for r in failed)
     assert all(r["status"] == "ok" and math.isfinite(r["e1"]) for r in rmap.rows if r not in failed)
     assert rmap.meta["n_failed"] == len(failed)
+
+
+def test_batch_path_keeps_a_failing_case_as_a_row(tr_b, monkeypatch):
+    """Batch path: one solve of the batch returns an error (as solve_exact_batch does for a failing case)."""
+    real = maps.solve_exact_batch
+
+    def flaky(problems, t_evals):
+        sols = real(problems, t_evals)
+        return [SolverError("injected failure") if p.pair.drag_torque == 0.05 else s
+                for p, s in zip(problems, sols, strict=True)]
+
+    monkeypatch.setattr(maps, "solve_exact_batch", flaky)
+    grid = MapGrid(speeds=(1,), engine_speed_rpm="150", torque_amplitude="20,60", drag_torque="0,0.05")
+    rmap = rattle_map(tr_b, grid)
+    failed = [r for r in rmap.rows if r["status"] == "failed"]
+    assert len(failed) == 2 * len(tr_b.speed(1).unladen)
+    assert all(r["drag_torque"] == 0.05 and "SolverError: injected failure" in r["message"] for r in failed)
+    assert all(r["status"] == "ok" and math.isfinite(r["e1"]) for r in rmap.rows if r not in failed)
 
 
 def test_executor_and_batching_do_not_change_the_rows(tr_b):

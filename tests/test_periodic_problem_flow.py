@@ -81,3 +81,56 @@ def test_liouville_closed_forms():
     res = period_map(rp, np.array([0.0, 0.0]), 4)
     t_contact = sum(tb - ta for ta, r, _, _, tb in res.segments if r != 0)
     assert abs(np.linalg.det(res.monodromy) - math.exp(-0.2 * t_contact)) < 1e-13
+
+
+# ----------------------------------------------------------------------------------------- forcing law
+def _law(c: float):
+    """``F_a = c Ω²`` (an unbalance-like force), zero phase."""
+    return lambda w: (c * w * w, 0.0)
+
+
+def _no_impact_amplitude(c: float, w: np.ndarray, zeta: float = 0.05) -> np.ndarray:
+    """Closed form of the in-contact (no-impact) KS response amplitude under ``F_a = c Ω²``."""
+    return c * w**2 / np.sqrt((1.0 - w**2) ** 2 + (2.0 * zeta * w) ** 2)
+
+
+def test_forcing_law_reproduces_the_fixed_amplitude_problem_at_each_frequency():
+    from rattle.analysis.periodic import find_periodic_orbit
+
+    c = 0.05
+    base = kahraman_singh(amplitude=0.0)
+    for w in (0.6, 0.85, 1.2):  # the last two impact: F_a = c Ω² is then large enough
+        law = base.replace(forcing_law=_law(c), frequency=w)
+        fixed = kahraman_singh(amplitude=c * w * w, frequency=w)
+        assert law.amplitude == pytest.approx(c * w * w, rel=1e-15) and law.phase == 0.0
+        o_law, o_fix = find_periodic_orbit(law), find_periodic_orbit(fixed)
+        assert np.max(np.abs(o_law.z0 - o_fix.z0)) < 1e-9
+        assert np.allclose(o_law.multipliers, o_fix.multipliers, atol=1e-9)
+
+
+def test_forcing_law_is_followed_by_continuation_and_harmonic_balance():
+    from rattle.analysis.periodic import continue_harmonic_balance, continue_orbits
+
+    c = 0.02  # no impact on [0.5, 0.8]: c Ω² / |D(Ω)| < F_m = 0.1 there
+    p = kahraman_singh(amplitude=0.0, frequency=0.5).replace(forcing_law=_law(c))
+    br = continue_orbits(p, "frequency", (0.5, 0.8), analyse=False)
+    assert br.values[-1] == pytest.approx(0.8) and all(r == "no_impact" for r in br.regimes)
+    amp = 0.5 * (br.x_max - br.x_min)
+    assert np.max(np.abs(amp - _no_impact_amplitude(c, br.values))) < 1e-9
+    assert np.max(np.abs(0.5 * (br.x_max + br.x_min) - 1.1)) < 1e-9  # mean b + F_m
+    hb = continue_harmonic_balance(p, 1, (0.5, 0.8))
+    hb_amp = np.hypot(hb.coefficients[:, 1], hb.coefficients[:, 2])
+    assert hb.frequencies[-1] == pytest.approx(0.8)
+    assert np.max(np.abs(hb_amp - _no_impact_amplitude(c, hb.frequencies))) < 1e-9
+
+
+@pytest.mark.parametrize("law", [42.0, lambda w: -1.0, lambda w: (-0.1, 0.0), lambda w: (0.1, 0.0, 1.0)])
+def test_bad_forcing_law_raises_parameter_error(law):
+    with pytest.raises(ParameterError):
+        kahraman_singh(frequency=0.9).replace(forcing_law=law)
+
+
+def test_amplitude_cannot_be_continued_under_a_forcing_law():
+    p = kahraman_singh(frequency=0.9).replace(forcing_law=_law(0.1))
+    with pytest.raises(ParameterError):
+        p.with_parameter("amplitude", 0.2)

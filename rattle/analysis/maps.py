@@ -30,21 +30,33 @@ from typing import Any
 
 import numpy as np
 
+from rattle._validate import MAX_SAMPLES, check_count, check_int, check_nonnegative, check_positive, check_range
 from rattle._version import __version__
-from rattle.analysis.explorer import build_explorer, explore
+from rattle.analysis.explorer import ExplorerModel, build_explorer, explore
+from rattle.analysis.indices import e1 as e1_index
+from rattle.analysis.modes import classify_impacts
 from rattle.errors import ParameterError, RattleError
+from rattle.models.pair import RattlePair, RattleProblem
+from rattle.simulation.drives import HarmonicResponse, harmonic_response
+from rattle.solution import Solution
+from rattle.solvers.batch import solve_exact_batch
 from rattle.transmission import Transmission
 
 __all__ = [
     "MAP_COLUMNS",
     "MAX_CASES",
+    "METHODS",
     "MapCase",
     "MapGrid",
     "RattleMap",
+    "compare_paths",
     "evaluate_batch",
+    "explore_batch",
     "map_cases",
     "parse_values",
     "rattle_map",
+    "read_map",
+    "summary_markdown",
 ]
 
 #: Columns of ``map.csv``, in order (units in the names; SI except rpm).
@@ -53,6 +65,9 @@ MAP_COLUMNS = (
     "backlash_scale", "damping_ratio", "e1", "impacts_per_period", "n_drive", "n_coast", "max_force", "mode",
     "linear", "status", "message",
 )
+#: Evaluation paths of :func:`evaluate_batch`: ``"batch"`` (:func:`explore_batch`, the batch kernel) and
+#: ``"explore"`` (:func:`rattle.analysis.explorer.explore` case by case, the reference).
+METHODS = ("batch", "explore")
 #: Largest map accepted (cases x pairs), checked before anything is computed.
 MAX_CASES = 5_000_000
 
@@ -221,33 +236,159 @@ def _row(case: MapCase, **values: Any) -> dict[str, Any]:
     return {k: row[k] for k in MAP_COLUMNS}
 
 
+def _case_result(model: ExplorerModel, hr: HarmonicResponse, a_f: np.ndarray, pair: RattlePair, sol: Solution,
+                 t: np.ndarray, amp: float, period: float, t0: float, t1: float, n_periods: int,
+                 samples_per_period: int) -> dict[str, Any]:
+    """E1, impacts, mode and peak force of one solved case, exactly as :func:`explore` computes them."""
+    d = model.driver
+    a_d = np.asarray(sol.extras["driving_acceleration"], dtype=float)
+    f = np.asarray(pair.contact.force(sol.y[:, 0], sol.y[:, 1], None), dtype=float).reshape(-1)
+    qdd = np.asarray(sol.extras["drive"], dtype=float) - f / pair.effective_mass
+    a_g = (d.rb_driving * a_d - qdd) / d.rb_driven
+    if amp > 0.0:
+        index = e1_index(t, a_g, t, a_f, period=period, t_start=t0, n_periods=n_periods, kind="acceleration",
+                         method="uniform", samples_per_period=samples_per_period)
+    else:
+        index = 0.0  # as explore: no excitation, no flywheel reference
+    ent = [(e.t, e.side) for e in sol.events if e.entered]
+    te = np.array([e[0] for e in ent], dtype=float)
+    se = np.array([e[1] for e in ent], dtype=int)
+    inside = (te >= t0) & (te <= t1)
+    mode = classify_impacts(te, se, period=period, t_span=(t0, t1)).label
+    return {"e1": float(index), "impacts_per_period": int(np.count_nonzero(inside)) / n_periods,
+            "n_drive": int(np.count_nonzero(inside & (se == 1))), "n_coast": int(np.count_nonzero(inside & (se == -1))),
+            "max_force": float(np.max(np.abs(f))), "mode": mode, "linear": hr.linear}
+
+
+def explore_batch(model: ExplorerModel, settings: Sequence[dict[str, float]], *, settle_periods: int = 2,
+                  n_periods: int = 6, samples_per_period: int = 1024) -> list[dict[str, Any] | RattleError]:
+    """:func:`rattle.analysis.explorer.explore`'s indices for many settings of one model, in one batch solve.
+
+    The same computation as ``explore`` (the baseline's frequency response to ``τa sin ωt``, the
+    pair's exact SDOF from a centred start over ``settle_periods + n_periods`` periods, E1 on the
+    uniform ``samples_per_period`` grid of the averaging window, impacts and mode from the contact
+    entries), with three differences in cost only: the frequency response and the flywheel reference
+    are computed once per (amplitude, frequency) of the batch, all SDOFs are solved by one call of
+    :func:`rattle.solvers.batch.solve_exact_batch` (the exact solver's switch loop run over the batch,
+    compiled with numba when available), and no plot arrays or result objects are kept.  E1 is taken
+    by the same uniform sampling as ``explore`` (not integrated analytically), so the two paths agree
+    to round-off (``tests/test_batch.py``); at 1024 samples per period a contact of ~0.15 ms is
+    resolved by about one sample, which is the accuracy of the map, not a difference between the paths.
+
+    Parameters
+    ----------
+    model : ExplorerModel
+        From :func:`rattle.analysis.explorer.build_explorer`.
+    settings : sequence of dict
+        Each with any of ``drag_torque`` [N·m], ``backlash`` (half) [m], ``amplitude`` [N·m],
+        ``frequency`` [rad/s], ``damping_ratio`` [-]; omitted keys take ``model.defaults``.
+    settle_periods, n_periods, samples_per_period : int
+        As in ``explore``.
+
+    Returns
+    -------
+    list of dict or RattleError
+        Per setting: ``e1``, ``impacts_per_period``, ``n_drive``, ``n_coast``, ``max_force`` [N], ``mode``,
+        ``linear``; or the error of that setting (bad input, solver failure).
+    """
+    if not isinstance(model, ExplorerModel):
+        raise ParameterError("model", type(model).__name__, "an ExplorerModel from build_explorer")
+    settle_periods = check_int("settle_periods", settle_periods, 0, 10_000)
+    n_periods = check_int("n_periods", n_periods, 1, 10_000)
+    samples_per_period = check_int("samples_per_period", samples_per_period, 64)
+    check_count("samples_per_period", samples_per_period, n_periods * samples_per_period, MAX_SAMPLES,
+                "samples (n_periods x samples_per_period)")
+    dfl, d = model.defaults, model.driver
+    responses: dict[tuple[float, float], tuple[HarmonicResponse, Any, np.ndarray, float]] = {}
+    out: list[dict[str, Any] | RattleError | None] = [None] * len(settings)
+    todo: list[tuple[int, Any]] = []
+    for i, st in enumerate(settings):
+        try:
+            tau_d = check_nonnegative("drag_torque", st.get("drag_torque", dfl["drag_torque"]), "N·m")
+            b = check_positive("backlash", st.get("backlash", dfl["backlash"]), "m")
+            amp = check_nonnegative("amplitude", st.get("amplitude", dfl["amplitude"]), "N·m")
+            omega = check_positive("frequency", st.get("frequency", dfl["frequency"]), "rad/s")
+            zeta = check_range("damping_ratio", st.get("damping_ratio", dfl["damping_ratio"]), 0.0, 1.0,
+                               hi_open=True)
+            period = 2.0 * math.pi / omega
+            t0, t1 = settle_periods * period, (settle_periods + n_periods) * period
+            key = (amp, omega)
+            if key not in responses:
+                t = np.linspace(t0, t1, n_periods * samples_per_period + 1)
+                hr = harmonic_response(model.baseline, [amp], [omega], [0.0])
+                responses[key] = (hr, hr.acceleration_drive(d.dof), t, hr.acceleration(model.baseline.engine_dof, t))
+            pair = RattlePair(d.driven_inertia, d.rb_driving, d.rb_driven, d.stiffness, b, damping_ratio=zeta,
+                              drag_torque=tau_d)
+            todo.append((i, (key, pair, amp, period, t0, t1, RattleProblem(pair, responses[key][1], (0.0, t1)))))
+        except RattleError as exc:
+            out[i] = exc
+    sols = solve_exact_batch([c[6] for _, c in todo], [responses[c[0]][2] for _, c in todo])
+    for (i, (key, pair, amp, period, t0, t1, _p)), sol in zip(todo, sols, strict=True):
+        if isinstance(sol, RattleError):
+            out[i] = sol
+            continue
+        hr, _drv, t, a_f = responses[key]
+        try:
+            out[i] = _case_result(model, hr, a_f, pair, sol, t, amp, period, t0, t1, n_periods, samples_per_period)
+        except RattleError as exc:
+            out[i] = exc
+    return [o for o in out if o is not None]
+
+
+def _failed(case: MapCase, exc: BaseException) -> dict[str, Any]:
+    prefix = "" if isinstance(exc, RattleError) else "unexpected "
+    return _row(case, status="failed", message=f"{prefix}{type(exc).__name__}: {exc}")
+
+
 def evaluate_batch(transmission: Transmission, cases: Sequence[MapCase], *, settle_periods: int = 2,
-                   n_periods: int = 6, samples_per_period: int = 1024) -> list[dict[str, Any]]:
+                   n_periods: int = 6, samples_per_period: int = 1024, method: str = "batch") -> list[dict[str, Any]]:
     """Rows of a batch of cases (one per case, in order); a failing case becomes a ``failed`` row.
 
-    Each case runs :func:`rattle.analysis.explorer.explore` (baseline frequency response, exact SDOF
-    from a centred start, E1 on ``samples_per_period`` uniform samples over ``n_periods`` periods
-    after ``settle_periods``).  The explorer model (rigid baseline of the speed) is built once per
+    ``method="batch"`` (default): :func:`explore_batch` per (speed, pair) of the batch, one batch solve of
+    the SDOFs; ``"explore"``: :func:`rattle.analysis.explorer.explore` case by case (the reference; equal
+    rows to round-off, ``tests/test_batch.py``).  Both: the baseline's frequency response, the exact
+    SDOF from a centred start, E1 on ``samples_per_period`` uniform samples over ``n_periods`` periods
+    after ``settle_periods``.  The explorer model (rigid baseline of the speed) is built once per
     (speed, pair) in the batch.
     """
+    if method not in METHODS:
+        raise ParameterError("method", method, "one of " + ", ".join(map(repr, METHODS)))
     models: dict[tuple[int, int], Any] = {}
-    rows = []
-    for case in cases:
+    rows: list[dict[str, Any] | None] = [None] * len(cases)
+    groups: dict[tuple[int, int], list[int]] = {}
+    for i, case in enumerate(cases):
+        key = (case.speed, case.pair)
         try:
-            key = (case.speed, case.pair)
             if key not in models:
                 models[key] = build_explorer(transmission, case.speed, case.pair)
-            res = explore(models[key], drag_torque=case.drag_torque, backlash=case.backlash,
-                          amplitude=case.torque_amplitude, frequency=case.excitation_frequency,
-                          damping_ratio=case.damping_ratio, settle_periods=settle_periods, n_periods=n_periods,
-                          samples_per_period=samples_per_period)
-            rows.append(_row(case, e1=res.e1, impacts_per_period=res.impacts_per_period, n_drive=res.n_drive,
-                             n_coast=res.n_coast, max_force=res.max_force, mode=res.mode, linear=res.linear))
-        except RattleError as exc:
-            rows.append(_row(case, status="failed", message=f"{type(exc).__name__}: {exc}"))
-        except Exception as exc:  # any bug of one case stays a visible row, never a lost map
-            rows.append(_row(case, status="failed", message=f"unexpected {type(exc).__name__}: {exc}"))
-    return rows
+        except Exception as exc:  # a bad pair is a failed row, never a lost map
+            rows[i] = _failed(case, exc)
+            continue
+        groups.setdefault(key, []).append(i)
+    kw = {"settle_periods": settle_periods, "n_periods": n_periods, "samples_per_period": samples_per_period}
+    for key, idx in groups.items():
+        if method == "batch":
+            sets = [{"drag_torque": cases[i].drag_torque, "backlash": cases[i].backlash,
+                     "amplitude": cases[i].torque_amplitude, "frequency": cases[i].excitation_frequency,
+                     "damping_ratio": cases[i].damping_ratio} for i in idx]
+            try:
+                res: list[Any] = explore_batch(models[key], sets, **kw)
+            except Exception as exc:  # any bug of a batch stays visible rows, never a lost map
+                res = [exc] * len(idx)
+            for i, r in zip(idx, res, strict=True):
+                rows[i] = _failed(cases[i], r) if isinstance(r, BaseException) else _row(cases[i], **r)
+            continue
+        for i in idx:
+            case = cases[i]
+            try:
+                ex = explore(models[key], drag_torque=case.drag_torque, backlash=case.backlash,
+                             amplitude=case.torque_amplitude, frequency=case.excitation_frequency,
+                             damping_ratio=case.damping_ratio, **kw)
+                rows[i] = _row(case, e1=ex.e1, impacts_per_period=ex.impacts_per_period, n_drive=ex.n_drive,
+                               n_coast=ex.n_coast, max_force=ex.max_force, mode=ex.mode, linear=ex.linear)
+            except Exception as exc:  # any bug of one case stays a visible row, never a lost map
+                rows[i] = _failed(case, exc)
+    return [r for r in rows if r is not None]
 
 
 def _batches(cases: list[MapCase], size: int) -> Iterator[list[MapCase]]:
@@ -309,6 +450,7 @@ def rattle_map(
     n_periods: int = 6,
     samples_per_period: int = 1024,
     progress: Callable[[int], Any] | None = None,
+    method: str = "batch",
 ) -> RattleMap:
     """Evaluate a map, batch by batch, in this process or on ``executor``.
 
@@ -325,6 +467,8 @@ def rattle_map(
         Passed to :func:`evaluate_batch`.
     progress : callable, optional
         Called with the number of cases finished after each batch (e.g. ``tqdm.update``).
+    method : {"batch", "explore"}
+        Evaluation path of :func:`evaluate_batch` (default the batch kernel).
 
     Returns
     -------
@@ -335,10 +479,12 @@ def rattle_map(
                         ("n_periods", n_periods, 1), ("samples_per_period", samples_per_period, 64)):
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo:
             raise ParameterError(name, v, f"an integer >= {lo}")
+    if method not in METHODS:
+        raise ParameterError("method", method, "one of " + ", ".join(map(repr, METHODS)))
     w0 = time.perf_counter()
     cases = map_cases(transmission, grid)
     kw = {"settle_periods": int(settle_periods), "n_periods": int(n_periods),
-          "samples_per_period": int(samples_per_period)}
+          "samples_per_period": int(samples_per_period), "method": method}
     batches = list(_batches(cases, int(batch_size)))
     results: list[list[dict[str, Any]] | None] = [None] * len(batches)
     if executor is None:
@@ -377,3 +523,70 @@ def rattle_map(
                   "drag_torque": "N·m", "backlash": "m (half backlash)", "max_force": "N", "e1": "-"},
     }
     return RattleMap(rows, meta)
+
+
+def read_map(out_dir: str | Path) -> RattleMap:
+    """Read a map written by :meth:`RattleMap.write` (or the command line) back from ``out_dir``."""
+    import csv
+
+    out = Path(out_dir)
+    csv_path, json_path = out / "map.csv", out / "map.json"
+    if not csv_path.is_file() or not json_path.is_file():
+        raise ParameterError("out_dir", str(out_dir), "a folder holding map.csv and map.json")
+    ints = {"speed", "pair", "n_drive", "n_coast"}
+    text = {"mode", "status", "message"}
+    rows = []
+    with csv_path.open(newline="", encoding="utf-8") as fh:
+        for r in csv.DictReader(fh):
+            row: dict[str, Any] = {}
+            for k in MAP_COLUMNS:
+                v = r[k]
+                row[k] = v if k in text else (v == "True" if k == "linear" else (int(v) if k in ints else float(v)))
+            rows.append(row)
+    return RattleMap(rows, json.loads(json_path.read_text(encoding="utf-8")))
+
+
+def summary_markdown(rmap: RattleMap, label: str) -> str:
+    """A Markdown table per (speed, pair): cases, share with impacts, largest E1 and the modes seen."""
+    groups: dict[tuple[int, int], list[dict[str, Any]]] = {}
+    for r in rmap.rows:
+        groups.setdefault((r["speed"], r["pair"]), []).append(r)
+    lines = [f"| {label}: speed | pair | cases | with impacts | largest E1 [-] | modes (cases) | failed |",
+             "|---|---|---|---|---|---|---|"]
+    for (s, p), rows in sorted(groups.items()):
+        ok = [r for r in rows if r["status"] == "ok"]
+        hit = sum(1 for r in ok if r["impacts_per_period"] > 0)
+        e1s = [r["e1"] for r in ok if math.isfinite(r["e1"])]
+        modes: dict[str, int] = {}
+        for r in ok:
+            modes[r["mode"]] = modes.get(r["mode"], 0) + 1
+        mtext = ", ".join(f"{m} ({n})" for m, n in sorted(modes.items(), key=lambda kv: -kv[1]))
+        lines.append(f"| {s} | {p} | {len(rows)} | {hit / max(len(ok), 1):.0%} | "
+                     f"{max(e1s, default=math.nan):.3g} | {mtext} | {len(rows) - len(ok)} |")
+    return "\n".join(lines)
+
+
+def compare_paths(transmission: Transmission, cases: Sequence[MapCase], **kw: Any) -> dict[str, Any]:
+    """Rows of ``cases`` by the batch kernel and by ``explore`` case by case: differences and cases/second.
+
+    Returns
+    -------
+    dict
+        ``n_cases``, ``max_rel_e1`` (over rows with E1 > 0), ``n_impacts_differ``, ``n_modes_differ``,
+        ``n_status_differ``, and ``cases_per_s_batch``, ``cases_per_s_explore`` [1/s] (wall time in
+        this process).
+    """
+    w = time.perf_counter()
+    a = evaluate_batch(transmission, cases, method="batch", **kw)
+    wa = time.perf_counter() - w
+    w = time.perf_counter()
+    b = evaluate_batch(transmission, cases, method="explore", **kw)
+    wb = time.perf_counter() - w
+    rel = [abs(x["e1"] - y["e1"]) / y["e1"] for x, y in zip(a, b, strict=True)
+           if y["status"] == "ok" and x["status"] == "ok" and y["e1"] > 0]
+    pairs = list(zip(a, b, strict=True))
+    return {"n_cases": len(cases), "max_rel_e1": max(rel, default=0.0),
+            "n_impacts_differ": sum(x["impacts_per_period"] != y["impacts_per_period"] for x, y in pairs),
+            "n_modes_differ": sum(x["mode"] != y["mode"] for x, y in pairs),
+            "n_status_differ": sum(x["status"] != y["status"] for x, y in pairs),
+            "cases_per_s_batch": len(cases) / wa, "cases_per_s_explore": len(cases) / wb}

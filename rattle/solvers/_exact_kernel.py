@@ -11,11 +11,13 @@ than numpy scalars in the interpreter).  Both give the same switches, bit for bi
 cases of ``tests/test_exact.py``.
 
 Parameters ``par``: 0 b, 1 σ, 2 ω_d, 3 ω_n², 4 G, 5 ω, 6 φ, 7 G Re H, 8 G Im H, 9 constant
-excitation, 10 t0, 11 t1, 12 fastest time scale, 13 max_switches (SI units).
+excitation, 10 t0, 11 t1, 12 fastest time scale, 13 max_switches, 14 max consecutive grazings (SI
+units).
 
 State ``st`` (float64): 0 t, 1 region, 2 start (-1: None), 3 q, 4 v, 5 stuck, 6 n_ev,
 7 n_seg, 8 mode, 9 tau, 10 hs/hit, 11 qq/x_e, 12 vv/v_e, 13-16 coef, 17 new, 18 side,
-19 v_e (of a pending switch), 20 t_sw (of an error).
+19 v_e (of a pending switch), 20 t_sw (of an error), 21 consecutive grazings (switch candidates
+that leave the region unchanged; more than ``par[14]`` in a row is a stall, status 5).
 
 Statuses: 0 done, 1 free march needed, 2 contact march needed, 3 ``entered_from``
 needed, 4 too many switches, 5 stuck, 6 output arrays full.
@@ -41,7 +43,7 @@ except Exception:  # numba missing or unusable: the same functions, interpreted
 _EPS = float(np.finfo(float).eps)
 
 
-N_STATE = 21
+N_STATE = 22
 
 
 @njit(cache=True)
@@ -152,7 +154,7 @@ def loop_fast(par, st, segs, ev):
     """
     b, sigma, wd, wn2 = par[0], par[1], par[2], par[3]
     g, w, ph, ghr, ghi = par[4], par[5], par[6], par[7], par[8]
-    a_c, t0, t1, t_fast, max_switches = par[9], par[10], par[11], par[12], par[13]
+    a_c, t0, t1, t_fast, max_switches, max_grazings = par[9], par[10], par[11], par[12], par[13], par[14]
     w2, w3 = w * w, w * w * w
     g2 = g / w2
     ag = abs(g)
@@ -586,9 +588,17 @@ def loop_fast(par, st, segs, ev):
             if new != 0:
                 ev[n_ev, 0], ev[n_ev, 1], ev[n_ev, 2], ev[n_ev, 3] = t_sw, new, 1.0, v_e
                 n_ev += 1
-        # no progress: a segment below the ulp of t, or no longer than the start kick (a grazing state
-        # whose region flips on round-off, e.g. b = 0 at rest with u = 0)
-        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300 or tau <= kick:
+        if new == region:
+            st[21] += 1.0
+            if st[21] > max_grazings:
+                st[20], st[19], st[18], st[1], st[6] = t_sw, v_e, side, region, n_ev
+                return 5
+        else:
+            st[21] = 0.0
+        # no progress: a segment below the ulp of t, or not much longer than the start kick (a grazing
+        # state whose region flips on round-off, e.g. b = 0 at rest with u = 0, or a start on the boundary
+        # at rest under zero forcing, where each segment is the kick rounded up)
+        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300 or tau <= 4.0 * kick:
             stuck += 1
             if stuck > 50:
                 st[20], st[19], st[18], st[1], st[6] = t_sw, v_e, side, region, n_ev

@@ -315,6 +315,32 @@ def _kernel() -> Any:
     return _KERNEL[0]
 
 
+#: Consecutive grazings (a contact boundary reached without a change of region) that count as a stall,
+#: e.g. a start on the boundary at rest under zero forcing, where round-off keeps the state on the
+#: boundary and the switch loop would crawl forward in ever shorter segments instead of finishing.
+MAX_GRAZINGS = 200
+
+
+def kernel_inputs(
+    kern: Any, mod: ExactModel, t0: float, t1: float, region: int, start: int | None, q: float, v: float,
+    a_c: float, max_switches: int,
+) -> tuple[list[float], list[float]]:
+    """The parameters ``par`` and the initial state ``st`` of the fast loop, as Python float lists.
+
+    See :mod:`rattle.solvers._exact_kernel` for their layout; ``start`` is the boundary the state starts
+    on (None: inside a region), ``a_c`` the constant part of the excitation [m/s²].
+    """
+    if mod.harm:
+        (g, w, ph), (ghr, ghi) = mod.harm[0], mod.hp[0]
+    else:
+        g, w, ph, ghr, ghi = 0.0, 1.0, 0.0, 0.0, 0.0
+    par = [float(x) for x in (mod.b, mod.sigma, mod.wd, mod.wn2, g, w, ph, ghr, ghi, a_c, t0, t1, mod.t_fast,
+                              max_switches, MAX_GRAZINGS)]
+    st = [0.0] * kern.N_STATE
+    st[:5] = float(t0), float(region), -1.0 if start is None else float(start), float(q), float(v)
+    return par, st
+
+
 def _loop_kernel(
     kern: Any,
     compiled: bool,
@@ -336,15 +362,8 @@ def _loop_kernel(
     would make the arithmetic ~1.6x slower); the output arrays are numpy in both modes.  Returns the
     segments as rows ``(t, region, c0, c1, c2, c3)`` and the raw events.
     """
-    if mod.harm:
-        (g, w, ph), (ghr, ghi) = mod.harm[0], mod.hp[0]
-    else:
-        g, w, ph, ghr, ghi = 0.0, 1.0, 0.0, 0.0, 0.0
     b = mod.b
-    par_l = [float(x) for x in (b, mod.sigma, mod.wd, mod.wn2, g, w, ph, ghr, ghi, a_c, t0, t1, mod.t_fast)]
-    par_l.append(float(max_switches))
-    st_l = [0.0] * kern.N_STATE
-    st_l[:5] = float(t0), float(region), -1.0 if start is None else float(start), float(q), float(v)
+    par_l, st_l = kernel_inputs(kern, mod, t0, t1, region, start, q, v, a_c, max_switches)
     if compiled:
         par, st, loop = np.array(par_l), np.array(st_l), kern.loop_fast
     else:
@@ -529,7 +548,7 @@ def solve_exact(
     ev_raw: list[tuple[float, int, bool, float]] = []
     t, q, v = t0, q0, v0
     ip = 0
-    stuck = 0
+    stuck = grazings = 0
     tiny = 8.0 * _EPS
     kick0 = 1e-12 * mod.t_fast  # the start kick of the marches
 
@@ -574,9 +593,17 @@ def solve_exact(
             ev_raw.append((t_sw, side, False, v_e))
             if new != 0:
                 ev_raw.append((t_sw, new, True, v_e))
-        # no progress: a segment below the ulp of t, or no longer than the start kick (a grazing state
-        # whose region flips on round-off, e.g. b = 0 at rest with u = 0)
-        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300 or tau <= kick0:
+        grazings = grazings + 1 if new == region else 0
+        if grazings > MAX_GRAZINGS:
+            raise SolverError(
+                "switch sequence makes no progress (grazing that cannot be resolved): "
+                f"more than {MAX_GRAZINGS} boundary contacts in a row without a change of region",
+                {"t": t_sw, "q": side * b, "v": v_e, "region": region, "n_events": len(ev_raw)},
+            )
+        # no progress: a segment below the ulp of t, or not much longer than the start kick (a grazing
+        # state whose region flips on round-off, e.g. b = 0 at rest with u = 0, or a start on the boundary
+        # at rest under zero forcing, where each segment is the kick rounded up)
+        if tau <= tiny * (t_sw if t_sw > 0.0 else -t_sw) + 1e-300 or tau <= 4.0 * kick0:
             stuck += 1
             if stuck > 50:
                 raise SolverError(

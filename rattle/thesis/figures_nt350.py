@@ -131,13 +131,72 @@ def plot_driving_gears(study):
     ], title="speed 1, flexible baseline: driving gears of the unladen pairs")
 
 
-def plot_rattle_pair(rattle, pair: int):
-    """Figs 4.11-4.14: the decoupled rattle response of one pair of the first speed."""
+def plot_rattle_pair(rattle, pair: int, ticks: Mapping[str, float] | None = None):
+    """Figs 4.11-4.14: the decoupled rattle response of one pair of the first speed, in the thesis's layout.
+
+    Panels: absolute rotation of the driving gear from rest, relative displacement, relative velocity and
+    contact force.  ``ticks`` (``{"rotation" | "velocity" | "force": value}``) are legible levels of the
+    thesis's figure, drawn as dotted lines at ``±value`` (the thesis's output-shaft rotations are negative: the
+    opposite sign convention).
+    """
     dec, j, g = rattle.solution, rattle.pairs.index(pair), rattle.gear_of[pair]
-    excitation = g.rb_driving * dec.extras["alpha"][:, g.dof]
-    return plot_rattle_panels(dec.t, dec.extras["q"][:, j], dec.extras["dq"][:, j], excitation,
-                              dec.extras["contact_force"][:, j], g.backlash,
-                              f"speed 1, pair {pair}: decoupled model, stiff ODE ({rattle.res[pair]['mode']})")
+    theta = dec.y[:, g.dof] - dec.y[0, g.dof]
+    fig, axes = plot_rattle_panels(dec.t, dec.extras["q"][:, j], dec.extras["dq"][:, j], theta,
+                                   dec.extras["contact_force"][:, j], g.backlash,
+                                   f"speed 1, pair {pair}: decoupled model, stiff ODE ({rattle.res[pair]['mode']})",
+                                   excitation_label="driving-gear rotation from rest [rad]")
+    panel = {"rotation": axes[1, 0], "velocity": axes[0, 1], "force": axes[1, 1]}
+    for name, value in (ticks or {}).items():
+        for sgn in (1.0, -1.0) if name != "rotation" else (1.0,):
+            panel[name].axhline(sgn * abs(value), color="C3", ls=":", lw=1.2)
+        panel[name].text(0.02, 0.92, f"Zhao (2002) Fig 4.{9 + pair} axis: {abs(value):g}", color="C3",
+                         transform=panel[name].transAxes, fontsize=7, va="top")
+    return fig, axes
+
+
+def plot_rotations(rot, level: float):
+    """Fig 4.9: rotation of the driving gears of pairs 2-5 from the start, in each configuration.
+
+    ``rot`` maps a configuration name to :func:`rattle.thesis.nt350.pinion_rotations`; ``level`` is the
+    largest legible angle tick of the thesis's pair-2 panel [rad].
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 3.4), layout="constrained")
+    for (name, r), ls in zip(rot.items(), ("-", "--", ":"), strict=False):
+        for p, th in r["theta"].items():
+            ax.plot(r["t"], th, ls, lw=1.0, color=f"C{p - 2}", label=f"pair {p}, {name}")
+    ax.axhline(level, color="C3", ls=":", lw=1.2)
+    ax.text(0.02, level, f"Zhao (2002) Fig 4.9 axis, pair 2: {level:g} rad", color="C3", fontsize=7,
+            va="bottom", transform=ax.get_yaxis_transform())
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("rotation from the start [rad]")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    return fig, ax
+
+
+def plot_stiffness(st, e1_thesis: float, force_levels: Mapping[str, tuple[float, str]]):
+    """E1 and peak contact force of pairs 2-5 against the unladen contact stiffness, log-log.
+
+    The plausible range of a lightly loaded steel flank is shaded; the thesis's E1 of pair 2 and its force
+    levels (``{label: (value [N], source)}``) are drawn as lines.
+    """
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 3.8), layout="constrained")
+    ks = st["k"]
+    for p, v in st["pairs"].items():
+        a1.loglog(ks, v["e1"], "o-", ms=3, lw=1.0, label=f"pair {p}")
+        a2.loglog(ks, v["max_force_N"], "o-", ms=3, lw=1.0, label=f"pair {p}")
+    for ax in (a1, a2):
+        ax.axvspan(*st["plausible"], color="0.88", zorder=0, label="plausible steel flank")
+        ax.set_xlabel("unladen contact stiffness k [N/m]")
+        ax.grid(alpha=0.3, which="both")
+    a1.axhline(e1_thesis, color="C3", ls=":", lw=1.2, label=f"Zhao (2002) Table 2.1, pair 2: {e1_thesis:g}")
+    for (label, (value, source)), ls in zip(force_levels.items(), (":", "-."), strict=False):
+        a2.axhline(value, color="C3", ls=ls, lw=1.2, label=f"{source}, {label}: {value:g} N")
+    a1.set_ylabel("E1 [-]")
+    a2.set_ylabel("peak contact force [N]")
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    return fig, (a1, a2)
 
 
 def plot_e1_bars(rattle, magnitude, thesis_range=(0.35, 0.87)):

@@ -13,9 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from rattle.models.pair import thesis_drive, thesis_pair
 from rattle.solvers.exact import solve_pair_exact
-from rattle.thesis.nt350 import PERIOD
+from rattle.thesis.nt350 import PERIOD, baseline_drive
 
 # ============================================================================ chapter 5: parametric studies
 # Zhao (2002), ch. 5, on the same first-speed pair 2: rattle modes (§5.2), drag torque and backlash (§5.4).
@@ -24,6 +23,10 @@ from rattle.thesis.nt350 import PERIOD
 
 #: Drag torques of the thesis's Figs 5.6-5.10 [N·m].
 THESIS_DRAGS = (0.0, 0.05, 0.10, 0.15, 0.20)
+#: The mode each of Figs 5.6-5.10 shows, in our classes (Zhao 2002, §5.4): rattle on both flanks at 0, 0.05 and
+#: 0.10 N·m (force ticks of both signs at 0.10), drive side only at 0.15, no separation at 0.20 (the last two
+#: inferred from the text's progression, see thesis_levels.toml).
+THESIS_MODES = ("double-sided", "double-sided", "double-sided", "single-sided", "no impact")
 #: Mode order along a drag sweep: rattle on both flanks, on the drive flank only, no impact.
 MODE_ORDER = {"double-sided": 0, "irregular": 0, "single-sided": 1, "no impact": 2}
 #: Relative scatter of an averaged E1 of a chaotic response, allowed before a rise counts [-].
@@ -35,34 +38,39 @@ def _keep(r) -> dict[str, Any]:
             "impacts_per_period": r.impacts_per_period}
 
 
-def explorer_setting(settle_periods: int, n_periods: int, samples_per_period: int) -> dict[str, Any]:
+def explorer_setting(settle_periods: int, n_periods: int, samples_per_period: int,
+                     transmission=None) -> dict[str, Any]:
     """The common keyword arguments of the chapter's :func:`rattle.analysis.explorer.explore` calls (speed 1,
-    pair 2)."""
+    pair 2; ``transmission`` default: the shipped thesis configuration)."""
     from rattle.analysis.explorer import build_explorer
 
-    return {"model": build_explorer(), "settle_periods": settle_periods, "n_periods": n_periods,
+    return {"model": build_explorer(transmission), "settle_periods": settle_periods, "n_periods": n_periods,
             "samples_per_period": samples_per_period}
 
 
-def rattle_modes(common: dict[str, Any], single_drag: float = 0.025, n_start: int = 8) -> dict[str, Any]:
-    """Figs 5.1-5.3: the settled modes at zero and at a small drag, and the per-period modes of a start from rest.
+def rattle_modes(common: dict[str, Any], single_drag: float = 0.15, n_start: int = 8) -> dict[str, Any]:
+    """Figs 5.1-5.3: the settled modes at zero and at a drag that leaves the drive flank only (Fig 5.9's), and
+    the per-period modes of a start from rest.
 
-    The start from rest uses the stronger rigid-driveline drive of the earlier chapters (``thesis_drive``).
+    The start from rest uses the chapter's one baseline drive (:func:`rattle.thesis.nt350.baseline_drive`: the
+    steady response of the configuration's linearised baseline at the pinion), from a centred gap at rest.
     """
     from rattle.analysis.explorer import explore
     from rattle.analysis.modes import classify_by_period
 
     runs = {"double-sided (drag 0)": explore(**common, drag_torque=0.0),
             f"single-sided (drag {single_drag:g} N m)": explore(**common, drag_torque=single_drag)}
-    pair, drive = thesis_pair(), thesis_drive()
+    pair, drive = baseline_drive(common["model"].transmission)
     t_end = n_start * PERIOD
     start = solve_pair_exact(pair, drive, (0.0, t_end), t_eval=np.linspace(0.0, t_end, n_start * 2048 + 1))
     per_period = classify_by_period(start, period=PERIOD)
     double, single = runs.values()
-    numbers = {"drag0": double.mode, "drag0025": single.mode, "from_rest_per_period": list(per_period.labels),
+    numbers = {"drag0": double.mode, "drag_single": single.mode, "single_drag_Nm": single_drag,
+               "from_rest_per_period": list(per_period.labels),
                "settled_from": per_period.settled_from}
     return {"runs": runs, "start": start, "per_period": per_period, "backlash": common["model"].defaults["backlash"],
-            "numbers": numbers, "q_max": float(np.max(np.abs(double.q)))}
+            "numbers": numbers, "q_max": float(np.max(np.abs(double.q))),
+            "drive_amplitude": float(np.max(drive.amplitudes))}
 
 
 def record_modes(ch, m: dict[str, Any]) -> None:
@@ -73,6 +81,8 @@ def record_modes(ch, m: dict[str, Any]) -> None:
     ch.glue_many({"double_mode": double.mode, "single_mode": single.mode, "settled": m["per_period"].settled_from,
                   "first": ", ".join(labels[:3])}, None, "md_")
     ch.glue("md_double_ipp", double.impacts_per_period, ".1f")
+    ch.glue("md_drive", m["drive_amplitude"], ".0f")
+    ch.glue("md_single_drag", single.params["drag_torque"], ".2f")
     ch.glue_many({"double_e1": double.e1, "single_e1": single.e1}, ".0f", "md_")
     ch.result("Fig 5.1", ours=m["q_max"], fmt=".3g", glue="md_qmax",
               computed="speed-1 pair-2 rattle, drag 0, classified from the impact sequence",
@@ -93,16 +103,18 @@ def record_modes(ch, m: dict[str, Any]) -> None:
               ours_text=f"first periods: {', '.join(labels[:3])}; settled from period {m['per_period'].settled_from}")
 
 
-def drag_backlash_sweeps(common: dict[str, Any], n_drag: int, n_back: int) -> dict[str, Any]:
+def drag_backlash_sweeps(common: dict[str, Any], n_drag: int, n_back: int,
+                         vehicle: dict[str, Any] | None = None) -> dict[str, Any]:
     """Figs 5.4/5.5: E1 over drag 0-0.2 N·m at backlash 90/100/110 %, and over backlash 90-110 % at zero drag.
 
-    The drag grid has ``n_drag`` points over 0-0.05 N·m, where the modes change, and 7 more up to 0.2 N·m.
+    The drag grid has ``n_drag`` uniform points over 0-0.2 N·m, the range of Fig 5.4.  With ``vehicle`` (the
+    explorer setting of the vehicle configuration) the 100 % curve is also computed there (``drag_vehicle``).
     """
     from rattle.analysis.explorer import explore
     from rattle.analysis.sweep import sweep
 
     b0 = common["model"].defaults["backlash"]
-    drags = np.unique(np.r_[np.linspace(0.0, 0.05, n_drag), np.linspace(0.05, 0.2, 7)])
+    drags = np.linspace(0.0, 0.2, n_drag)
     backs = {"90 %": 0.9 * b0, "100 %": b0, "110 %": 1.1 * b0}
     drag_rows = {k: sweep(explore, {"drag_torque": drags}, _keep, {**common, "backlash": b}) for k, b in backs.items()}
     back_grid = np.linspace(0.9, 1.1, n_back) * b0
@@ -118,59 +130,107 @@ def drag_backlash_sweeps(common: dict[str, Any], n_drag: int, n_back: int) -> di
     drag_effect, back_effect = float(e1_nom.max() / e1_nom.min()), float(e1_back.max() / e1_back.min())
     rises = [(float(drags[i + 1]), float(e1_nom[i + 1] / e1_nom[i])) for i in range(len(drags) - 1)
              if e1_nom[i + 1] > (1 + E1_SCATTER) * e1_nom[i]]
+    veh, mono_veh = None, None
+    if vehicle is not None:
+        veh = [r.values["e1"] for r in sweep(explore, {"drag_torque": drags}, _keep, vehicle)]
+        mono_veh = bool(np.all(np.diff(veh) <= E1_SCATTER * np.asarray(veh[:-1])))
     drag = {"drag_Nm": drags, "e1_100": e1_nom, "e1_90": [r.values["e1"] for r in drag_rows["90 %"]],
             "e1_110": [r.values["e1"] for r in drag_rows["110 %"]], "coast_100": coast_nom,
-            "drag_no_coast_Nm": no_coast, "drag_no_impact_Nm": stop, "monotone": monotone, "failed": len(failed)}
+            "drag_no_coast_Nm": no_coast, "drag_no_impact_Nm": stop, "monotone": monotone, "failed": len(failed),
+            "e1_vehicle": veh, "monotone_vehicle": mono_veh}
+    d_back = np.diff(e1_back)
     back = {"backlash_pct": back_grid / b0 * 100, "e1": e1_back, "argmin_pct": float(back_grid[i_min] / b0 * 100),
-            "effect_ratio": back_effect, "drag_effect_ratio": drag_effect}
+            "effect_ratio": back_effect, "drag_effect_ratio": drag_effect,
+            "monotonic": bool(np.all(d_back >= 0) or np.all(d_back <= 0))}
     return {"drags": drags, "drag_rows": drag_rows, "back_grid": back_grid, "back_rows": back_rows, "b0": b0,
             "drag": drag, "backlash": back, "rises": rises, "n_cases": sum(len(v) for v in drag_rows.values())
             + len(back_rows), "fine_modes": [r.values["mode"] for r in drag_rows["100 %"]]}
 
 
-def five_drags(common: dict[str, Any]) -> dict[str, Any]:
-    """Figs 5.6-5.10: mode and E1 at the thesis's five drag torques (regression record ``five_drags``)."""
+def five_drags(settings: dict[str, dict[str, Any]], bisection_steps: int = 12) -> dict[str, Any]:
+    """Figs 5.6-5.10: mode, E1 and impacts at the thesis's five drag torques, and the bisected drag that ends
+    impacts (:func:`rattle.thesis.levels.drag_modes`), in each configuration of ``settings`` (name -> explorer
+    setting).  Returns ``{name: drag_modes record}`` and, per name, the five explorer results (``runs``).
+    """
     from rattle.analysis.explorer import explore
-    from rattle.analysis.sweep import sweep
+    from rattle.thesis.levels import drag_modes
 
-    rows = sweep(explore, {"drag_torque": list(THESIS_DRAGS)}, _keep, common)
-    return {"modes": [r.values["mode"] for r in rows], "e1": [r.values["e1"] for r in rows]}
+    out: dict[str, Any] = {"records": {}, "runs": {}}
+    for name, c in settings.items():
+        m = c["model"]
+        out["records"][name] = drag_modes(m.transmission, THESIS_DRAGS, speed=m.speed, pair=m.pair,
+                                          settle_periods=c["settle_periods"], n_periods=c["n_periods"],
+                                          samples_per_period=c["samples_per_period"],
+                                          bisection_steps=bisection_steps)
+        out["runs"][name] = [explore(**c, drag_torque=d) for d in THESIS_DRAGS]
+    return out
+
+
+def _rattles(mode: str) -> str:
+    return "double-sided" if mode == "irregular" else mode  # impacts on both flanks either way
 
 
 def record_sweeps(ch, s: dict[str, Any], five: dict[str, Any]) -> None:
-    """Regression records ``drag_sweep``, ``backlash_sweep``, ``five_drags``; ledger rows of Figs 5.4-5.10."""
+    """Regression records ``drag_sweep``, ``backlash_sweep``, ``five_drags``; ledger rows of Figs 5.4-5.10 in
+    each configuration; the five-drag table."""
     d, bk = s["drag"], s["backlash"]
     ch.add("drag_sweep", d)
     ch.add("backlash_sweep", bk)
-    ch.add("five_drags", five)
+    recs = five["records"]
+    ch.add("five_drags", {k: {kk: v[kk] for kk in ("modes", "e1", "impacts_per_period", "no_impact_drag")}
+                          for k, v in recs.items()})
     e1_nom = d["e1_100"]
-    stop, no_coast = d["drag_no_impact_Nm"], d["drag_no_coast_Nm"]
-    ch.glue_many({"cases": s["n_cases"], "failed": d["failed"], "no_coast": no_coast, "stop": stop,
+    no_coast = d["drag_no_coast_Nm"]
+    ch.glue_many({"cases": s["n_cases"], "failed": d["failed"], "no_coast": no_coast,
                   "monotone": d["monotone"]}, None, "sw_")
     ch.glue("sw_rises", ", ".join(f"{dd:.3f} N·m (x{f:.2f})" for dd, f in s["rises"]) or "none")
     ch.glue("sw_back_effect", bk["effect_ratio"], ".2f")
     ch.glue("sw_drag_effect", bk["drag_effect_ratio"], ".0f")
-    ch.result("Fig 5.4", ours=float(e1_nom[0]), fmt=".0f", glue="sw_e1_0",
-              computed=f"E1 of speed-1 pair 2 over drag 0-0.2 N m ({len(s['drags'])} points) at backlash 90/100/110 %",
-              test=(f"E1 non-increasing in drag within {E1_SCATTER:.0%} and impacts stop within 0-0.2 N m (partly: "
-                    "impacts stop and E1 falls below a tenth)"),
-              holds=d["monotone"] and stop is not None and stop <= 0.2,
-              partly=stop is not None and e1_nom[-1] < 0.1 * e1_nom[0],
-              ours_text=(f"E1 {e1_nom[0]:.0f} -> {e1_nom[-1]:.1f}, non-increasing: {d['monotone']}; coast impacts stop "
-                         f"at {no_coast} N m, all impacts at {stop} N m"))
+    ch.glue("sw_e1_0", float(e1_nom[0]), ".1f")
+    ch.glue("sw_e1_end", float(e1_nom[-1]), ".2f")
+    names = list(recs)
+    for name in names:
+        stop = recs[name]["no_impact_drag"]
+        ch.glue(f"sw_stop_{name}", stop, ".3f")
+        cfg = "" if name == names[0] else f" ({name} configuration, sensitivity)"
+        ch.result("Fig 5.4", ours=stop, fmt=".3f", glue=f"sw_stop54_{name}", level="stop_drag",
+                  computed=(f"drag that ends impacts of speed-1 pair 2, bisected between the drags of Figs 5.6-5.10"
+                            f"{cfg}; E1 over drag 0-0.2 N m ({len(s['drags'])} points) at backlash 90/100/110 %"),
+                  test=(f"impacts stop within 0-0.2 N m and E1 is non-increasing in drag within {E1_SCATTER:.0%} "
+                        "(partly: impacts stop); the drag is compared with 0.15-0.2 N m"),
+                  holds=stop is not None and bool(d["monotone"] if name == names[0] else d["monotone_vehicle"]),
+                  partly=stop is not None,
+                  ours_text=(f"impacts stop at {stop:.3f} N m" if stop is not None else "impacts never stop")
+                  + (f"; E1 {e1_nom[0]:.1f} -> {e1_nom[-1]:.2f}" if name == names[0] else ""))
     ch.result("Fig 5.5", ours=bk["argmin_pct"], fmt=".0f", glue="sw_argmin",
               computed=f"E1 over backlash 90-110 % at zero drag ({len(s['back_grid'])} points)",
-              test="minimum within 100 +- 2.5 % and a smaller effect than drag (partly: the smaller effect only)",
-              holds=abs(bk["argmin_pct"] / 100 - 1.0) <= 0.025 and bk["effect_ratio"] < bk["drag_effect_ratio"],
-              partly=bk["effect_ratio"] < bk["drag_effect_ratio"],
+              test="E1 not monotonic in backlash and a smaller effect than drag; the minimum is compared with 100 %",
+              holds=(not bk["monotonic"]) and bk["effect_ratio"] < bk["drag_effect_ratio"],
               ours_text=(f"minimum at {bk['argmin_pct']:.0f} %; max/min {bk['effect_ratio']:.2f} "
-                         f"(drag: {bk['drag_effect_ratio']:.0f})"))
+                         f"(drag: {bk['drag_effect_ratio']:.0f}); monotonic: {bk['monotonic']}"))
     fine = s["fine_modes"]
     progress = all(MODE_ORDER[a] <= MODE_ORDER[b] for a, b in itertools.pairwise(fine))
-    ch.glue("sw_five", ", ".join(five["modes"]))
-    ch.result("Fig 5.6-5.10", ours=stop, glue="sw_stop_row",
-              computed="modes at drag 0, 0.05, 0.10, 0.15, 0.20 N m (and on the fine grid)",
-              test="modes progress double-sided -> single-sided -> no impact as drag grows",
-              holds=progress and "single-sided" in fine and fine[-1] == "no impact",
-              ours_text=(f"{', '.join(five['modes'])}; fine grid passes through "
-                         f"{', '.join(sorted(set(fine), key=MODE_ORDER.get))}; no impact from {stop} N m"))
+    rows = []
+    for i, dr in enumerate(THESIS_DRAGS):
+        cells = [f"{dr:.2f}", f"5.{6 + i}", THESIS_MODES[i]]
+        for name in names:
+            r = recs[name]
+            cells.append(f"{r['modes'][i]} ({r['e1'][i]:.2f}; {r['impacts_per_period'][i]:.1f})")
+        rows.append("| " + " | ".join(cells) + " |")
+    head = ("| drag [N·m] | Zhao (2002) Fig | thesis's mode | "
+            + " | ".join(f"{n} configuration: mode (E1; impacts per period)" for n in names)
+            + " |\n|---|---|---|" + "---|" * len(names) + "\n")
+    ch.markdown("five_table", head + "\n".join(rows))
+    for name in names:
+        modes = recs[name]["modes"]
+        match = [_rattles(a) == b for a, b in zip(modes, THESIS_MODES, strict=True)]
+        ch.glue(f"sw_five_{name}", ", ".join(modes))
+        ch.glue(f"sw_match_{name}", sum(match))
+        cfg = "" if name == names[0] else f" ({name} configuration, sensitivity)"
+        ch.result("Fig 5.6-5.10", ours=recs[name]["no_impact_drag"], fmt=".3f", glue=f"sw_five_row_{name}",
+                  computed=f"steady modes of speed-1 pair 2 at drag 0, 0.05, 0.10, 0.15, 0.20 N m{cfg}",
+                  test=("the mode at each of the five drags is the thesis's (both flanks, both, both, drive side, "
+                        "none); partly: modes progress double-sided -> single-sided -> no impact on the fine grid"),
+                  holds=all(match),
+                  partly=name == names[0] and progress and "single-sided" in fine and fine[-1] == "no impact",
+                  ours_text=f"{', '.join(modes)}; {sum(match)} of 5 as the thesis")

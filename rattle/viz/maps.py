@@ -9,7 +9,7 @@ import numpy as np
 from rattle.analysis.maps import RattleMap
 from rattle.errors import ParameterError
 
-__all__ = ["MODE_MARKERS", "plot_map_speed"]
+__all__ = ["MODE_MARKERS", "plot_drag_backlash", "plot_map_speed"]
 
 #: Marker of each rattle mode on the map (drawn at the operating point).
 MODE_MARKERS = {"no impact": ("o", "none"), "single-sided": ("^", "k"), "double-sided": ("s", "k"),
@@ -96,5 +96,65 @@ def plot_map_speed(rmap: RattleMap, speed: int, *, drag_torque: float | None = N
     uniq = dict(zip(labels, handles, strict=True))
     fig.legend(list(uniq.values()), list(uniq.keys()), loc="outside lower center", ncol=len(uniq), fontsize=8)
     fig.suptitle(f"speed {speed}: drag {drag:g} N·m, backlash × {scale:g}, mesh damping ζ = {zeta:g} "
-                 "(grey: E1 = 0, no contact)", fontsize=10)
+                 "(grey: E1 = 0)", fontsize=10)
+    return fig
+
+
+def plot_drag_backlash(rmap: RattleMap, speed: int, pair: int, *, engine_speed_rpm: float | None = None,
+                       torque_amplitude: float | None = None, dpi: int = 150) -> Any:
+    """E1 (colour, log scale) and mode (markers) of one pair over drag torque × backlash scale.
+
+    Parameters
+    ----------
+    rmap : RattleMap
+    speed, pair : int
+        Engaged speed and unladen pair.
+    engine_speed_rpm, torque_amplitude : float, optional
+        The operating point shown (nearest grid value; default the first).
+    dpi : int
+        Figure resolution [dots per inch].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import LogNorm
+    from matplotlib.figure import Figure
+
+    rows = [r for r in rmap.rows if r["speed"] == speed and r["pair"] == pair]
+    if not rows:
+        raise ParameterError("pair", pair, f"a pair of speed {speed} in the map")
+    col = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    rpm = float(col["engine_speed_rpm"][0]) if engine_speed_rpm is None else _nearest(col["engine_speed_rpm"],
+                                                                                     engine_speed_rpm)
+    amp = float(col["torque_amplitude"][0]) if torque_amplitude is None else _nearest(col["torque_amplitude"],
+                                                                                     torque_amplitude)
+    sel = [r for r in rows if r["engine_speed_rpm"] == rpm and r["torque_amplitude"] == amp]
+    drag = np.unique([r["drag_torque"] for r in sel])
+    scale = np.unique([r["backlash_scale"] for r in sel])
+    grid = np.full((scale.size, drag.size), np.nan)
+    modes: dict[str, list[tuple[float, float]]] = {}
+    for r in sel:
+        i, j = int(np.searchsorted(scale, r["backlash_scale"])), int(np.searchsorted(drag, r["drag_torque"]))
+        if r["status"] == "ok" and np.isfinite(r["e1"]) and r["e1"] > 0:
+            grid[i, j] = r["e1"]
+        modes.setdefault(r["mode"] if r["status"] == "ok" else "failed", []).append(
+            (r["drag_torque"], r["backlash_scale"]))
+    pos = grid[np.isfinite(grid)]
+    fig = Figure(figsize=(5.6, 3.8), dpi=dpi, layout="constrained")
+    ax = fig.subplots()
+    ax.set_facecolor(ZERO_COLOR)
+    if pos.size and drag.size > 1 and scale.size > 1:
+        norm = LogNorm(vmin=max(pos.min(), 1e-3), vmax=max(pos.max(), 1e-2))
+        mesh = ax.pcolormesh(drag, scale, grid, norm=norm, cmap="viridis", shading="nearest")
+        fig.colorbar(mesh, ax=ax, label="E1 [-]")
+    for mode, pts in modes.items():
+        marker, color = MODE_MARKERS.get(mode, ("*", "r"))
+        xy = np.array(pts)
+        ax.scatter(xy[:, 0], xy[:, 1], marker=marker, s=18, facecolors=color,
+                   edgecolors="0.4" if color == "none" else None, linewidths=0.6, label=mode)
+    ax.set_xlabel("drag torque on the loose gear τd [N·m]")
+    ax.set_ylabel("backlash scale [-] (× the pair's backlash)")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(f"speed {speed}, pair {pair}: {rpm:.0f} rpm, τa = {amp:g} N·m (grey: E1 = 0)", fontsize=10)
     return fig

@@ -54,11 +54,24 @@ class _HB:
         self.k = k
         self.L = problem.length_scale
         self.fs = (problem.stiffness + problem.contact_stiffness) * self.L
-        self.F = np.zeros(self.n)
-        self.F[0] = problem.mean_force
-        if nu <= H:
-            self.F[2 * nu - 1] = problem.amplitude * math.cos(problem.phase)
-            self.F[2 * nu] = -problem.amplitude * math.sin(problem.phase)
+        self.F = self._forcing_vector(problem)
+
+    def _forcing_vector(self, problem: PWLProblem) -> np.ndarray:
+        """Fourier coefficients of ``F_m + F_a cos(Ω t + φ)`` [N] (harmonic ``ν`` of the base frequency)."""
+        F = np.zeros(self.n)
+        F[0] = problem.mean_force
+        if self.nu <= self.H:
+            F[2 * self.nu - 1] = problem.amplitude * math.cos(problem.phase)
+            F[2 * self.nu] = -problem.amplitude * math.sin(problem.phase)
+        return F
+
+    def forcing(self, Omega: float) -> tuple[np.ndarray, np.ndarray]:
+        """Forcing coefficients at ``Omega`` and their derivative in ``Omega`` (nonzero with a forcing law)."""
+        if self.p.forcing_law is None:
+            return self.F, np.zeros(self.n)
+        dw = 1e-6 * Omega
+        lo, hi = (self._forcing_vector(self.p.replace(frequency=Omega + s * dw)) for s in (-1.0, 1.0))
+        return self._forcing_vector(self.p.replace(frequency=Omega)), (hi - lo) / (2.0 * dw)
 
     def linear(self, w: float) -> tuple[np.ndarray, np.ndarray]:
         """``L(ω)`` and ``dL/dω`` (block diagonal) for base frequency ``w``."""
@@ -85,13 +98,14 @@ class _HB:
         r = np.where(x > b, 1.0, np.where(x < -b, -1.0, 0.0)) if b > 0.0 else np.zeros(self.nt)
         f = np.where(contact, p.contact_stiffness * (x - r * b) + p.contact_damping * v, 0.0)
         Lm, dL = self.linear(w)
-        R = Lm @ c + self.P @ f - self.F
+        F, dF = self.forcing(Omega)
+        R = Lm @ c + self.P @ f - F
         if not jac:
             return R, None, None
         kt = np.where(contact, p.contact_stiffness, 0.0)
         ct = np.where(contact, p.contact_damping, 0.0)
         J = Lm + self.P @ (kt[:, None] * self.B + (ct * w)[:, None] * self.D1)
-        dR = (dL @ c + self.P @ (ct * (self.D1 @ c))) / self.nu
+        dR = (dL @ c + self.P @ (ct * (self.D1 @ c))) / self.nu - dF
         return R, J, dR
 
 

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -37,7 +38,10 @@ from rattle.solvers.fet.systems import BacklashOscillator
 
 from ._checks import as_real
 
-__all__ = ["CONTINUATION_PARAMETERS", "PWLProblem", "kahraman_singh"]
+__all__ = ["CONTINUATION_PARAMETERS", "ForcingLaw", "PWLProblem", "kahraman_singh"]
+
+#: A forcing law: excitation frequency Ω [rad/s] -> (amplitude F_a [N], phase φ [rad]) of ``F_a cos(Ω t + φ)``.
+ForcingLaw = Callable[[float], tuple[float, float]]
 
 #: Fields of :class:`PWLProblem` that can be continued (the first is the default).
 CONTINUATION_PARAMETERS = ("frequency", "amplitude", "mean_force", "half_backlash", "damping",
@@ -70,12 +74,18 @@ class PWLProblem:
         Excitation frequency ``Ω`` [rad/s], > 0.
     phase : float
         Phase ``φ`` [rad] of the excitation ``F_a cos(Ω t + φ)``.
+    forcing_law : callable, optional
+        ``Ω -> (F_a [N], φ [rad])``: the amplitude and phase follow the frequency (an engine order driving a
+        gearbox whose response depends on the frequency, an unbalance force ``∝ Ω²`` ...).  When given,
+        ``amplitude`` and ``phase`` are computed from it at every ``frequency`` (values passed for them are
+        replaced), so continuation in the frequency, marching sweeps and probes all follow the law; the
+        amplitude cannot then be continued on its own.
 
     Raises
     ------
     ParameterError
-        A value out of range, or an undamped region driven exactly at its resonance
-        (``C_r = 0`` and ``K_r = m Ω²``: no bounded periodic response).
+        A value out of range (also a law returning one), or an undamped region driven exactly at its
+        resonance (``C_r = 0`` and ``K_r = m Ω²``: no bounded periodic response).
 
     Examples
     --------
@@ -94,9 +104,21 @@ class PWLProblem:
     amplitude: float = 0.0
     frequency: float = 1.0
     phase: float = 0.0
+    forcing_law: ForcingLaw | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         s = object.__setattr__
+        if self.forcing_law is not None:
+            if not callable(self.forcing_law):
+                raise ParameterError("forcing_law", self.forcing_law, "a callable Ω [rad/s] -> (F_a [N], φ [rad])")
+            w = as_real("frequency", self.frequency, lo=0.0, lo_open=True, unit="rad/s")
+            try:
+                amp, ph = self.forcing_law(w)
+            except (TypeError, ValueError):
+                raise ParameterError("forcing_law", self.forcing_law,
+                                     "a callable returning (F_a [N], φ [rad]) at each frequency") from None
+            s(self, "amplitude", amp)
+            s(self, "phase", ph)
         s(self, "mass", as_real("mass", self.mass, lo=0.0, lo_open=True, unit="kg"))
         s(self, "damping", as_real("damping", self.damping, lo=0.0, unit="N·s/m"))
         s(self, "stiffness", as_real("stiffness", self.stiffness, lo=0.0, unit="N/m"))
@@ -185,6 +207,8 @@ class PWLProblem:
         """A copy with the continuation parameter ``name`` (see :data:`CONTINUATION_PARAMETERS`) set."""
         if name not in CONTINUATION_PARAMETERS:
             raise ParameterError("parameter", name, "one of " + ", ".join(CONTINUATION_PARAMETERS))
+        if name == "amplitude" and self.forcing_law is not None:
+            raise ParameterError("parameter", name, "not 'amplitude' when a forcing_law sets it from the frequency")
         return dataclasses.replace(self, **{name: value})
 
     def to_oscillator(self) -> BacklashOscillator:
@@ -235,7 +259,7 @@ def kahraman_singh(zeta: float = 0.05, mean_force: float = 0.1, amplitude: float
     """The Kahraman-Singh (1990) gear-pair oscillator ``x'' + 2ζ x' + f(x) = F_m + F_a cos(Ω t)``.
 
     Nondimensional: displacement in units of the (half) backlash, time in ``1/ω_n`` of the mesh, so
-    ``f(x) = x - b`` (x > b), ``0`` (|x| <= b), ``x + b`` (x < -b) with ``b = 1`` by default, and ``Ω``
+    ``f(x) = x - b`` (x > b), ``0`` (``|x| <= b``), ``x + b`` (x < -b) with ``b = 1`` by default, and ``Ω``
     is the frequency ratio.
 
     Parameters
