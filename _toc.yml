@@ -19,6 +19,10 @@ parts:
   - caption: "Chapter 5: parametric studies"
     chapters:
       - file: notebooks/ch5_parametric
+  - caption: Beyond the thesis
+    chapters:
+      - file: notebooks/rattle_maps
+      - file: notebooks/periodic_rattle
   - caption: Reproduction
     chapters:
       - file: book/ledger

@@ -146,6 +146,29 @@ def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w
 
 
 @njit(cache=True)
+def wall_times(v: float, acc: float, cu: float, cl: float) -> tuple[float, float]:
+    """Times [s] at which free flight from velocity ``v`` [m/s] under the constant acceleration ``acc``
+    [m/s²] first covers the distances ``cu`` up and ``cl`` down [m] (both >= 0) to the walls; ``inf``
+    where it never does.  The root of the quadratic in its cancellation-free form.
+    """
+    if v > 0.0:
+        d_ = v * v + 2.0 * acc * cu
+        stu = 2.0 * cu / (math.sqrt(d_) + v) if d_ >= 0.0 else math.inf
+    elif acc > 0.0:
+        stu = (math.sqrt(v * v + 2.0 * acc * cu) - v) / acc
+    else:
+        stu = math.inf
+    if v < 0.0:
+        d_ = v * v - 2.0 * acc * cl
+        stl = 2.0 * cl / (math.sqrt(d_) - v) if d_ >= 0.0 else math.inf
+    elif acc < 0.0:
+        stl = (math.sqrt(v * v - 2.0 * acc * cl) + v) / -acc
+    else:
+        stl = math.inf
+    return stu, stl
+
+
+@njit(cache=True)
 def loop_fast(par, st, segs, ev):
     """Run the fast loop from the state ``st`` (see the module notes); returns a status.
 
@@ -218,20 +241,7 @@ def loop_fast(par, st, segs, ev):
                         cu = 0.0
                     else:
                         cl = 0.0
-                if v > 0.0:
-                    d_ = v * v + 2.0 * acc * cu
-                    stu = 2.0 * cu / (sqrt(d_) + v) if d_ >= 0.0 else inf
-                elif acc > 0.0:
-                    stu = (sqrt(v * v + 2.0 * acc * cu) - v) / acc
-                else:
-                    stu = inf
-                if v < 0.0:
-                    d_ = v * v - 2.0 * acc * cl
-                    stl = 2.0 * cl / (sqrt(d_) - v) if d_ >= 0.0 else inf
-                elif acc < 0.0:
-                    stl = (sqrt(v * v - 2.0 * acc * cl) + v) / -acc
-                else:
-                    stl = inf
+                stu, stl = wall_times(v, acc, cu, cl)
                 if stu <= stl:
                     s, s_o, sg, qb, c_, g0 = stu, stl, -1.0, b, cu, cl
                 else:
@@ -362,20 +372,7 @@ def loop_fast(par, st, segs, ev):
                             cu = 0.0
                         else:
                             cl = 0.0
-                    if vv > 0.0:
-                        d_ = vv * vv + 2.0 * acc * cu
-                        stu = 2.0 * cu / (sqrt(d_) + vv) if d_ >= 0.0 else inf
-                    elif acc > 0.0:
-                        stu = (sqrt(vv * vv + 2.0 * acc * cu) - vv) / acc
-                    else:
-                        stu = inf
-                    if vv < 0.0:
-                        d_ = vv * vv - 2.0 * acc * cl
-                        stl = 2.0 * cl / (sqrt(d_) - vv) if d_ >= 0.0 else inf
-                    elif acc < 0.0:
-                        stl = (sqrt(vv * vv - 2.0 * acc * cl) + vv) / -acc
-                    else:
-                        stl = inf
+                    stu, stl = wall_times(vv, acc, cu, cl)
                     if stu <= stl:
                         idx, c_, b_, a_, j_, s_t, cf = 0, cu, -vv, -acc, -jerk, stu, cl
                     else:
