@@ -146,26 +146,27 @@ def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w
 
 
 @njit(cache=True)
+def time_to_cover(v: float, acc: float, c: float) -> float:
+    """First time [s] at which ``v t + acc t²/2`` reaches the distance ``c >= 0`` [m] ahead (velocity
+    ``v`` [m/s] and acceleration ``acc`` [m/s²] counted positive towards it); ``inf`` if never.  The root
+    of the quadratic in its cancellation-free form.
+    """
+    if v > 0.0:
+        d_ = v * v + 2.0 * acc * c
+        return 2.0 * c / (math.sqrt(d_) + v) if d_ >= 0.0 else math.inf
+    if acc > 0.0:
+        return (math.sqrt(v * v + 2.0 * acc * c) - v) / acc
+    return math.inf
+
+
+@njit(cache=True)
 def wall_times(v: float, acc: float, cu: float, cl: float) -> tuple[float, float]:
     """Times [s] at which free flight from velocity ``v`` [m/s] under the constant acceleration ``acc``
     [m/s²] first covers the distances ``cu`` up and ``cl`` down [m] (both >= 0) to the walls; ``inf``
-    where it never does.  The root of the quadratic in its cancellation-free form.
+    where it never does (the lower wall is the upper one seen with the signs of ``v`` and ``acc``
+    flipped, which is exact in floating point).
     """
-    if v > 0.0:
-        d_ = v * v + 2.0 * acc * cu
-        stu = 2.0 * cu / (math.sqrt(d_) + v) if d_ >= 0.0 else math.inf
-    elif acc > 0.0:
-        stu = (math.sqrt(v * v + 2.0 * acc * cu) - v) / acc
-    else:
-        stu = math.inf
-    if v < 0.0:
-        d_ = v * v - 2.0 * acc * cl
-        stl = 2.0 * cl / (math.sqrt(d_) - v) if d_ >= 0.0 else math.inf
-    elif acc < 0.0:
-        stl = (math.sqrt(v * v - 2.0 * acc * cl) + v) / -acc
-    else:
-        stl = math.inf
-    return stu, stl
+    return time_to_cover(v, acc, cu), time_to_cover(-v, -acc, cl)
 
 
 @njit(cache=True)
