@@ -174,3 +174,68 @@ def test_explore_is_the_pipelines_harmonic_route(model, default):
     st = impact_statistics(r2.solution, t_span=(float(res.t[0]), float(res.t[-1])))
     assert (res.n_drive, res.n_coast, res.impacts_per_period) == (st.drive.n, st.coast.n, st.n_impacts / 2)
     assert res.pipeline.rattle_pair == rp and res.pipeline.solution.solver == "exact"
+
+
+# ------------------------------------------------------------------ axis limits that do not jump or clip
+def test_nice_ceil_is_the_smallest_round_number_above():
+    from rattle.viz.explorer import nice_ceil
+
+    for x in (1e-3, 0.7, 1.0, 3.1, 47.0, 430.0, 2600.0):
+        c = nice_ceil(x)
+        assert c >= x
+        mantissa = c / 10.0 ** np.floor(np.log10(c))
+        assert any(np.isclose(mantissa, m) for m in (1.0, 2.0, 2.5, 5.0))
+        smaller = [m * 10.0 ** k for m in (1.0, 2.0, 2.5, 5.0) for k in range(-4, 5)]
+        assert not any(x <= s < c * (1 - 1e-9) for s in smaller)
+
+
+def test_sticky_limits_keep_fitting_data_and_grow_or_shrink_when_they_must():
+    from rattle.viz.explorer import sticky_limits
+
+    first = sticky_limits(None, -30.0, 410.0)
+    assert first[0] <= -30.0 and first[1] >= 410.0
+    assert sticky_limits(first, -20.0, 380.0) == first  # a small change keeps the scale
+    grown = sticky_limits(first, -20.0, 900.0)
+    assert grown[1] >= 900.0  # never clips
+    shrunk = sticky_limits(grown, -2.0, 40.0)
+    assert shrunk[1] < grown[1] / 3 and shrunk[1] >= 40.0  # a tiny curve is not lost in a huge axis
+    sym = sticky_limits(None, -0.2, 0.5, symmetric=True, minimum=1.3)
+    assert sym[0] == -sym[1] and sym[1] >= 1.3
+
+
+def test_view_limits_are_stable_and_never_clip(model):
+    view = ExplorerView()
+    settings = [{"drag_torque": d} for d in (0.0, 0.002, 0.004, 0.006)] + random_settings(6, seed=5)
+    q_limits = []
+    for kw in settings:
+        res = explore(model, **kw, n_periods=2, samples_per_period=1024)
+        view.update(res)
+        data = (res.q / res.params["backlash"], res.force, np.concatenate([res.alpha_driven, res.alpha_driving]))
+        for ax, y in zip(view.axes, data, strict=True):
+            lo, hi = ax.get_ylim()
+            assert lo <= np.min(y) and np.max(y) <= hi  # never clips
+        q_limits.append(view.axes[0].get_ylim())
+    assert len(set(q_limits[:4])) == 1  # small drag changes do not rescale the displacement axis
+
+
+def test_engine_torque_explorer_axis_is_fixed_and_gallery_fits_it():
+    import matplotlib.pyplot as plt
+
+    from rattle.viz.explorer import TORQUE_SLIDERS, engine_torque_explorer, engine_torque_gallery, torque_limits
+
+    lo, hi = torque_limits()
+    (_, m_lo, m_hi, _), (_, _, a_hi, _) = TORQUE_SLIDERS["mean"], TORQUE_SLIDERS["amplitude"]
+    assert lo <= m_lo - a_hi and hi >= m_hi + a_hi  # every slider setting fits the fixed axis
+    fig, axes = engine_torque_gallery()
+    assert axes[0].get_ylim() == (lo, hi) and axes[1].get_ylim() == (lo, hi)
+    for ax in axes:
+        for line in ax.get_lines():
+            y = line.get_ydata()
+            assert lo <= y.min() and y.max() <= hi
+    plt.close(fig)
+    with pytest.raises(ParameterError) as info:
+        engine_torque_gallery(means=(500.0,))
+    assert info.value.name == "mean"
+    w = engine_torque_explorer()
+    assert {c.description for c in w.children[:2]} == {v[0] for v in TORQUE_SLIDERS.values()}
+    plt.close("all")

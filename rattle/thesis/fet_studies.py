@@ -390,6 +390,15 @@ def record_weak_form(ch, check: dict[str, Any]) -> None:
               ours_text="weak form integrated by parts returns m q'' + c q' + k q + g - f = 0 and q' = p/m exactly")
 
 
+def record_symbolic(ch, condensation: dict[str, Any], event_ok: bool, pade: dict[str, Any]) -> None:
+    """Prose values of the symbolic checks of sections 5, 7 and 9 (condensation, event term, Padé)."""
+    ch.glue("fet_cond_orders", ", ".join(f"{o}: {v}" for o, v in condensation["per_order"].items()))
+    ch.glue("fet_cond_2dof", condensation["two_dof"])
+    ch.glue("fet_event_ok", event_ok)
+    ch.glue("fet_pade", pade["ok"])
+    ch.glue("fet_unstable", pade["unstable_from"], ".3f")
+
+
 def record_rates(ch, conv: dict[str, Any], ocr: dict[str, Any], condensation: dict[str, Any], event_ok: bool,
                  pade_ok: bool) -> None:
     """Regression records ``symbolic``, ``rates``, ``newton_iterations_fixed_mesh_periodic``; the ledger rows of
@@ -465,6 +474,42 @@ def record_strategy(ch, s: dict[str, Any]) -> None:
                          f"{s['error_fet']:.1e} (FET) and {s['error_ode']:.1e} (Radau)"))
 
 
+def record_summary(ch) -> str:
+    """Glue ``fet_summary``: what the chapter finds, from the records ``symbolic_weak_form_recovers_eom``,
+    ``symbolic``, ``rates``, ``newton_iterations_fixed_mesh_periodic`` and ``strategy`` already in ``ch``
+    (Markdown for a ``{glue:md}`` directive under the page's title)."""
+    from rattle.solvers.fet import FORMS
+    from rattle.solvers.fet.symbolic import ORDERS
+
+    n = ch.report.numbers
+    sym, rates, newton, st = (n[k] for k in ("symbolic", "rates", "newton_iterations_fixed_mesh_periodic",
+                                             "strategy"))
+    linear = [rates[c][f][str(o)] / (2 * o) for c in ("linear_ivp", "linear_periodic") for f in FORMS for o in ORDERS]
+    fixed = max(rates["backlash_fixed"][f][str(o)] for f in FORMS for o in (2, 3))
+    aligned = min(rates["backlash_aligned"]["cg"][str(o)] / (2 * o) for o in (2, 3, 4))
+
+    def verb(ok: bool, yes: str, no: str) -> str:
+        return yes if ok else no
+
+    text = ("**What this page finds.** Re-derived with sympy, the mixed weak form of Zhao (2002), §3.3 "
+            + verb(n["symbolic_weak_form_recovers_eom"], "returns", "does not return")
+            + " the equation of motion exactly, once the damaged readings of the scan are corrected (section 8). "
+            "Condensing the momentum " + verb(sym["condensed_equals_primal"], "turns the mixed form exactly into",
+                                              "does not turn the mixed form into")
+            + " the primal form of Hamilton's law, so the locking argument that motivates the mixed form "
+            f"(§3.3.2) does not arise here. On linear problems both the thesis form and cG(k) reach "
+            f"{min(linear):.2f}–{max(linear):.2f} of the expected nodal order 2k (k = 1…{max(ORDERS)}); with "
+            f"backlash the thesis's fixed mesh converges at only about order {fixed:.1f}, while elements aligned "
+            f"on the contact switches keep at least {aligned:.2f} of 2k. The Jacobian of eq 3.41 lacks an "
+            f"event-time term: Newton needs {newton['thesis']} iterations without it and {newton['consistent']} "
+            f"with it. On the speed-1, pair-2 case of §3.4 the FET and a stiff ODE solver (Radau) follow the exact "
+            f"solution to {st['error_fet']:.1e} and {st['error_ode']:.1e} with the same {st['switches_exact']} "
+            "contact switches, as the thesis says both paths work; their cost is compared in "
+            "`benchmarks/bench_fet.py`, not on this page.")
+    ch.markdown("fet_summary", text)
+    return text
+
+
 # ======================================================== figures
 def plot_shape_functions():
     """Lagrange shape functions of orders 1-4 on one element (eq 3.13)."""
@@ -489,11 +534,12 @@ def plot_shape_functions():
 def plot_convergence(conv: dict[str, Any]):
     """Max nodal error against element length for the linear IVP, the periodic case and backlash (log-log)."""
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import LogLocator
 
     from rattle.solvers.fet.symbolic import ORDERS
 
     studies = conv["studies"]
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.6), layout="constrained")
+    fig, axes = plt.subplots(1, 3, figsize=(11, 4.4), layout="constrained")
     for ax, case, title in zip(axes, ("linear_ivp", "linear_periodic", "backlash_aligned"),
                                ("linear IVP", "linear periodic", "backlash, aligned vs fixed"), strict=True):
         for form, ls in (("thesis", "-"), ("cg", "--")):
@@ -505,15 +551,17 @@ def plot_convergence(conv: dict[str, Any]):
                           label=f"{form} k={order} ({st['rate']:.1f})")
         ax.set_title(title)
         ax.set_xlabel("element length h")
-        ax.xaxis.set_minor_formatter(plt.NullFormatter())
-        ax.grid(True, which="both", lw=0.3)
     for order in (2, 3):
         st = studies[("backlash_fixed", "thesis", order)]
         axes[2].loglog(st["h"], st["error"], ":", marker="s", ms=3, color=f"C{order + 4}",
                        label=f"thesis k={order}, fixed mesh ({st['rate']:.1f})")
     axes[0].set_ylabel("max nodal error (nondimensional)")
-    for ax in axes:
-        ax.legend(fontsize=6, ncol=2)
+    for ax in axes:  # after the last loglog call, which resets the formatters: only decade labels
+        ax.xaxis.set_major_locator(LogLocator(base=10.0, numticks=4))
+        ax.xaxis.set_minor_formatter(plt.NullFormatter())
+        ax.grid(True, which="major", lw=0.4)
+        ax.grid(True, which="minor", lw=0.2, alpha=0.5)
+        ax.legend(fontsize=6.5, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     return fig, axes
 
 

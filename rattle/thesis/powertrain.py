@@ -11,6 +11,9 @@ and model, Figs 2.1, 2.3-2.10), §2.4 and eq 2.13 (clutch damper, Fig 2.12).
 from __future__ import annotations
 
 import math
+import tomllib
+from functools import lru_cache
+from importlib import resources
 from typing import Any
 
 import numpy as np
@@ -18,12 +21,58 @@ import numpy as np
 from rattle.analysis.sensitivity import perturbation_growth
 from rattle.components.clutch import ClutchDamper
 from rattle.components.excitation import EngineTorque, count_local_maxima
+from rattle.errors import ParameterError
 from rattle.models.baseline import build_baseline
 from rattle.models.pair import thesis_drive, thesis_pair
 from rattle.solvers.exact import solve_pair_exact
 from rattle.solvers.pair_methods import solve_pair
 from rattle.transmission.mesh_of import pair_mesh_stiffness
 from rattle.transmission.spec import Transmission
+from rattle.viz.plots import plot_clutch_characteristic, plot_engine_torque, plot_mesh_stiffness
+
+
+# ============================================================================ thesis readings drawn on figures
+@lru_cache(maxsize=1)
+def _readings() -> dict[tuple[str, str], dict[str, Any]]:
+    text = resources.files("rattle").joinpath("data/thesis_levels.toml").read_text(encoding="utf-8")
+    return {(lv["item"], lv["key"]): lv for lv in tomllib.loads(text)["level"]}
+
+
+def thesis_reading(item_id: str, key: str) -> dict[str, Any]:
+    """One legible level of Zhao (2002) from ``rattle/data/thesis_levels.toml`` (value, unit, OCR line, ...).
+
+    Examples
+    --------
+    >>> r = thesis_reading("Fig 2.12", "coast_stop")
+    >>> r["value"], r["unit"], r["ocr_line"]
+    (-13.0, 'deg', 1499)
+    """
+    try:
+        return dict(_readings()[(item_id, key)])
+    except KeyError:
+        raise ParameterError("thesis reading", f"{item_id} / {key}",
+                             "an item / key pair of rattle/data/thesis_levels.toml") from None
+
+
+def figure_engine(tau: EngineTorque, n_samples: int):
+    """Fig 2.2's analogue with the fluctuation levels Zhao (2002), §2.2.1 states (10 % petrol, 25 % diesel)."""
+    levels = {name: thesis_reading("Fig 2.2", key)["value_si"]
+              for name, key in (("petrol", "fluct_gasoline"), ("diesel", "fluct_diesel"))}
+    return plot_engine_torque(tau, n_samples=n_samples, fluctuation_levels=levels, source="Zhao (2002), §2.2.1")
+
+
+def figure_clutch(clutch: ClutchDamper, n_samples: int):
+    """Fig 2.12's analogue with the one legible angle of the thesis figure (the coast end) marked."""
+    r = thesis_reading("Fig 2.12", "coast_stop")
+    label = f"Zhao (2002) Fig 2.12: coast end {r['value']:g}°"
+    return plot_clutch_characteristic(clutch, n_samples=n_samples, thesis_angles={label: r["value"]})
+
+
+def figure_mesh(mesh, n_periods: float = 3.0):
+    """Fig 2.3's analogue with the legible tick span of the thesis figure (its unit is illegible)."""
+    r = thesis_reading("Fig 2.3", "stiffness_axis")
+    label = f"Zhao (2002) Fig 2.3: ticks {r['lo']:g}–{r['hi']:g} (unit illegible)"
+    return plot_mesh_stiffness(mesh, n_periods=n_periods, thesis_ticks=(r["lo"], r["hi"], label))
 
 
 # ============================================================================ §2.2 engine excitation
@@ -91,13 +140,13 @@ def record_clutch(ch, clutch: ClutchDamper, s: dict[str, Any]) -> None:
 # ============================================================================ §2.2-2.4 layout and model
 def layout_table(tr: Transmission) -> tuple[str, dict[str, Any]]:
     """Markdown table of the laden and unladen pairs of every speed, and the regression record ``layout``."""
-    rows = ["| speed | laden pair | unladen pairs: driving shaft -> loose member on |", "|---|---|---|"]
+    rows = ["| speed | laden pair | unladen pairs: driving shaft → loose member on |", "|---|---|---|"]
     counts = set()
     for n in range(1, tr.n_speeds + 1):
         cfg = tr.speed(n)
         counts.add(len(cfg.unladen))
         rows.append(f"| {n} | {cfg.laden.pair} | "
-                    + ", ".join(f"{r.pair}: {r.driving} -> {r.driven}" for r in cfg.unladen) + " |")
+                    + ", ".join(f"{r.pair}: {r.driving} → {r.driven}" for r in cfg.unladen) + " |")
     numbers = {"n_pairs": len(tr.pairs), "n_synchronizers": len(tr.synchronizers), "unladen_per_speed": sorted(counts),
                "contact_ratios": [p.geometry.eps for p in tr.pairs]}
     return "\n".join(rows), numbers
@@ -240,3 +289,55 @@ def record_cross_check(ch, c: dict[str, Any]) -> None:
     ch.add("cross_check", c)
     ch.glue("cc_err", c["max_error_over_b"], ".1e")
     ch.glue_many({"exact": c["switches_exact"], "lsoda": c["switches_lsoda"]}, None, "cc_")
+
+
+# ============================================================================ page summaries (results first)
+def record_excitation_summary(ch, tau: EngineTorque, clutch: ClutchDamper) -> str:
+    """Glue ``ex_summary``: what the excitation-and-clutch page finds, from the records ``engine`` and ``clutch``
+    already in ``ch`` (Markdown for a ``{glue:md}`` directive under the page's title)."""
+    eng, clu = ch.report.numbers["engine"], ch.report.numbers["clutch"]
+    petrol, diesel = (thesis_reading("Fig 2.2", k)["value_si"] for k in ("fluct_gasoline", "fluct_diesel"))
+    coast = thesis_reading("Fig 2.12", "coast_stop")["value"]
+    lo, hi = clu["windup_range_deg"]
+    linear = bool(np.all(clutch.stage(np.radians([lo, hi])) == 1))
+    beta3 = float(np.degrees(clutch.beta3))
+    text = (f"**What this page finds.** The excitation is eq 4.12 as printed, {tau.mean:g} + "
+            f"{tau.amplitudes[0]:g} sin({tau.frequencies[0]:g} t) N·m: {eng['pulses_per_revolution']} firing "
+            f"pulses per crank revolution and a fluctuation of {eng['relative_fluctuation']:.1%} of the mean, "
+            f"against {petrol:.0%} (petrol) and {diesel:.0%} (diesel) in Zhao (2002), §2.2.1. The printed "
+            f"frequency implies a crank speed of only {eng['crank_speed_rpm']:.0f} rpm. The clutch law is our "
+            f"reconstruction: its coast end is at {beta3:.0f}° (Fig 2.12: {coast:g}°), and at the mean torque it "
+            f"winds up {clu['windup_at_mean_torque_deg']:.1f}°; over the fluctuation it moves between {lo:.1f}° "
+            f"and {hi:.1f}°, " + ("inside its drive stage K1, so the clutch acts linearly at the thesis's operating "
+                                  "point. " if linear else "across stage boundaries, so the clutch is nonlinear at "
+                                  "the thesis's operating point. ")
+            + "These are inputs and constructions (ledger: implemented as printed), not reproductions.")
+    ch.markdown("ex_summary", text)
+    return text
+
+
+def record_model_summary(ch, n_periods: int) -> str:
+    """Glue ``pt_summary``: what the powertrain-model page finds, from the records ``layout``, ``baseline_dofs``,
+    ``mesh_pair1``, ``regimes`` and ``sensitivity`` already in ``ch`` (``n_periods``: drive periods of the
+    contact-regime run)."""
+    n = ch.report.numbers
+    lay, dofs, mesh, rg, sn = (n[k] for k in ("layout", "baseline_dofs", "mesh_pair1", "regimes", "sensitivity"))
+    ticks = thesis_reading("Fig 2.3", "stiffness_axis")
+    mean = mesh["mean_N_per_m"] / 1e6
+    inside = ticks["lo"] <= mean <= ticks["hi"]
+    imp = rg["impacts"]
+    text = (f"**What this page finds.** The reconstructed NT350 has {lay['n_pairs']} gear pairs and "
+            f"{lay['n_synchronizers']} synchronisers, with {lay['unladen_per_speed'][0]} unladen pairs in every "
+            f"speed; its speed-1 baseline has {dofs['rigid']} degrees of freedom with rigid shafts and "
+            f"{dofs['flexible']} with flexible ones, the count of Zhao (2002), §4.2 (our shaft discretisation was "
+            f"chosen to give it: a construction, not a reproduction). The laden mesh of pair 1 (contact ratio "
+            f"{mesh['eps']:.2f}) alternates between {mesh['pairs_min']} and {mesh['pairs_max']} tooth pairs with a "
+            f"{mesh['ripple']:.1%} ripple about {mean:.0f} N/µm, "
+            + ("inside" if inside else "outside")
+            + f" the {ticks['lo']:g}–{ticks['hi']:g} span of the legible ticks of Fig 2.3 (whose unit is "
+            f"illegible). The exact solution of the speed-1, pair-2 rattle model visits all three contact regimes "
+            f"({imp['drive']} drive-side and {imp['coast']} coast-side impacts in {n_periods} drive periods), and a "
+            f"perturbation of its start grows about {math.exp(sn['log_growth_per_period']):.0f}-fold per period: "
+            "beyond a few periods only rattle statistics, not time histories, can be compared with the thesis.")
+    ch.markdown("pt_summary", text)
+    return text

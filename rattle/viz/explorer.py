@@ -1,14 +1,98 @@
-"""The interactive rattle explorer: a figure that redraws in place and its ipywidgets panel."""
+"""The interactive explorers of the chapters: figures that redraw in place and their ipywidgets panels.
+
+* :class:`ExplorerView` and :func:`explorer_widget`: the rattle explorer of one unladen pair (relative
+  displacement, contact force, gear accelerations), also drawn by the dashboard of ``make app``;
+* :func:`engine_torque_explorer`: sliders for the mean and the fluctuation of the engine torque, and
+  :func:`engine_torque_gallery`, the same figure precomputed for a few settings, which is what the static book
+  can show honestly in place of sliders that cannot recompute without a kernel.
+
+Every axis of an explorer keeps its limits while a slider moves unless the new data would be clipped or would
+fill less than a third of the axis (:func:`sticky_limits`), so a change is seen as a change of the curve, not
+of the scale.
+"""
 
 from __future__ import annotations
 
 import io
+import math
 import time
 from typing import Any
 
 import numpy as np
 
 from rattle.analysis.explorer import SLIDERS, ExplorerModel, ExplorerResult, build_explorer, explore
+from rattle.components.excitation import EngineTorque
+
+#: Name -> (label, min, max, step) [N·m] of each slider of the engine-torque explorer.
+TORQUE_SLIDERS = {"mean": ("mean [N·m]", 10.0, 200.0, 5.0), "amplitude": ("fluct. [N·m]", 0.0, 80.0, 2.0)}
+
+
+def nice_ceil(x: float) -> float:
+    """The smallest number of the form 1, 2, 2.5 or 5 times a power of ten that is >= ``x`` (> 0).
+
+    Examples
+    --------
+    >>> nice_ceil(0.7), nice_ceil(3.1), nice_ceil(430.0), nice_ceil(2500.0)
+    (1.0, 5.0, 500.0, 2500.0)
+    """
+    if not (math.isfinite(x) and x > 0):
+        return 1.0
+    decade = 10.0 ** math.floor(math.log10(x))
+    for m in (1.0, 2.0, 2.5, 5.0, 10.0):
+        if m * decade >= x * (1.0 - 1e-12):
+            return m * decade
+    return 10.0 * decade  # pragma: no cover - the loop always returns
+
+
+def sticky_limits(current: tuple[float, float] | None, lo: float, hi: float, *, symmetric: bool = False,
+                  minimum: float = 0.0, fill: float = 1.0 / 3.0, headroom: float = 1.1) -> tuple[float, float]:
+    """Axis limits for data in ``[lo, hi]`` that change only when they must.
+
+    The current limits are kept while they contain the data and the data spans at least ``fill`` of them;
+    otherwise new limits are made: zero included, ``headroom`` beyond the data, rounded out by
+    :func:`nice_ceil` (symmetric about zero if ``symmetric``, at least ``+-minimum``).
+
+    Parameters
+    ----------
+    current : (float, float) or None
+        The limits shown now (None: none yet).
+    lo, hi : float
+        Extent of the new data (same unit as the axis).
+    symmetric : bool
+        Limits of the form ``(-m, m)``.
+    minimum : float
+        Smallest half-range of a symmetric axis (e.g. 1.3 keeps the backlash lines of ``q/b`` in view).
+    fill : float
+        Smallest share of the current span the data must fill to keep the current limits [-].
+    headroom : float
+        Factor between the data extent and the new limits [-].
+
+    Examples
+    --------
+    >>> sticky_limits(None, -0.4, 3.1)
+    (-0.5, 5.0)
+    >>> sticky_limits((-0.5, 5.0), -0.3, 2.9)  # fits and fills: unchanged
+    (-0.5, 5.0)
+    >>> sticky_limits((-0.5, 5.0), -0.3, 6.0)  # would clip: grows
+    (-0.5, 10.0)
+    """
+    lo, hi = float(np.nan_to_num(lo)), float(np.nan_to_num(hi))
+    if symmetric:
+        m = max(abs(lo), abs(hi), minimum)
+        lo, hi = -m, m
+    lo, hi = min(lo, 0.0), max(hi, 0.0)
+    if current is not None:
+        c_lo, c_hi = current
+        if c_lo <= lo and hi <= c_hi and (hi - lo) >= fill * (c_hi - c_lo):
+            return (float(c_lo), float(c_hi))
+    if symmetric:
+        m = nice_ceil(max(hi, minimum / headroom) * headroom)
+        return (-m, m)
+    new_lo = -nice_ceil(-lo * headroom) if lo < 0 else 0.0
+    new_hi = nice_ceil(hi * headroom) if hi > 0 else 0.0
+    if new_hi - new_lo <= 0:
+        return (-1.0, 1.0)
+    return (new_lo, new_hi)
 
 
 def _envelope(t: np.ndarray, y: np.ndarray, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
@@ -68,6 +152,7 @@ class ExplorerView:
             ax.xaxis.set_major_locator(MaxNLocator(8, integer=True))
             ax.grid(alpha=0.3)
         self.title = self.fig.suptitle("", fontsize=9)
+        self._limits: dict[int, tuple[float, float]] = {}  # y-limits shown, kept while the data fits them
 
     def update(self, res: ExplorerResult) -> bytes:
         """Redraw for ``res`` (lines updated in place) and return the PNG bytes."""
@@ -76,10 +161,14 @@ class ExplorerView:
         for line, y in ((self.l_q, res.q / b), (self.l_f, res.force), (self.l_a, res.alpha_driven),
                         (self.l_d, res.alpha_driving)):
             line.set_data(*_envelope(x, y, self.n_bins))
-        for ax in self.axes:
-            ax.relim()
-            ax.autoscale_view()
-        self.axes[0].set_xlim(x[0], x[-1])
+        ax_q, ax_f, ax_a = self.axes
+        qb = res.q / b
+        alpha = np.concatenate([res.alpha_driven, res.alpha_driving])
+        for ax, y, sym, minimum in ((ax_q, qb, True, 1.3), (ax_f, res.force, False, 0.0), (ax_a, alpha, True, 0.0)):
+            ax.set_ylim(sticky_limits(self._limits.get(id(ax)), float(np.min(y)), float(np.max(y)),
+                                      symmetric=sym, minimum=minimum))
+            self._limits[id(ax)] = ax.get_ylim()
+        ax_q.set_xlim(x[0], x[-1])
         p = res.params
         warn = "" if res.linear else "  [clutch leaves its stage: harmonic drive approximate]"
         self.title.set_text(
@@ -178,3 +267,108 @@ def time_redraws(model: ExplorerModel, settings: list[dict[str, float]], view: E
         tot.append(w2 - w0)
     return {"compute": np.array(comp), "total": np.array(tot)}
 
+
+
+# ============================================================================ engine-torque explorer
+def torque_limits() -> tuple[float, float]:
+    """Fixed torque axis of the engine-torque explorer and gallery [N·m]: every slider setting fits.
+
+    Examples
+    --------
+    >>> torque_limits()
+    (-100.0, 300.0)
+    """
+    (_, m_lo, m_hi, _), (_, _, a_hi, _) = TORQUE_SLIDERS["mean"], TORQUE_SLIDERS["amplitude"]
+    step, pad = 50.0, 10.0  # round to 50 N·m with at least 10 N·m to spare
+    return (step * math.floor((m_lo - a_hi - pad) / step), step * math.ceil((m_hi + a_hi + pad) / step))
+
+
+def _engine(mean: float, amplitude: float, frequency: float) -> EngineTorque:
+    return EngineTorque(mean=mean, amplitudes=(amplitude,), frequencies=(frequency,))
+
+
+def engine_torque_explorer(frequency: float = 38.8) -> Any:
+    """Sliders for the mean engine torque and its fluctuation amplitude [N·m], redrawing Fig 2.2's analogue.
+
+    The torque axis is fixed (:func:`torque_limits`), so moving a slider moves the curve, not the scale.
+    Python callbacks need a live kernel (JupyterLab: ``make lab``); the static book shows
+    :func:`engine_torque_gallery` instead.
+
+    Parameters
+    ----------
+    frequency : float
+        Excitation frequency [rad/s].
+
+    Returns
+    -------
+    ipywidgets.interactive
+    """
+    import ipywidgets as widgets
+    import matplotlib.pyplot as plt
+
+    from rattle.viz.plots import plot_engine_torque
+
+    limits = torque_limits()
+
+    def redraw(mean: float = 150.0, amplitude: float = 40.0) -> None:
+        plot_engine_torque(_engine(mean, amplitude, frequency), n_samples=361, ylim=limits)
+        plt.show()
+
+    sliders = {name: widgets.FloatSlider(value=value, min=lo, max=hi, step=step, description=label,
+                                         continuous_update=False, style={"description_width": "90px"})
+               for (name, (label, lo, hi, step)), value in zip(TORQUE_SLIDERS.items(), (150.0, 40.0), strict=True)}
+    return widgets.interactive(redraw, **sliders)
+
+
+def engine_torque_gallery(means: tuple[float, ...] = (50.0, 100.0, 150.0, 200.0),
+                          amplitudes: tuple[float, ...] = (0.0, 20.0, 40.0, 80.0), *, mean: float = 150.0,
+                          amplitude: float = 40.0, frequency: float = 38.8, n_samples: int = 361):
+    """The engine-torque explorer precomputed for a few settings: what the static book shows for its sliders.
+
+    Panel (a) varies the fluctuation amplitude at ``mean``, panel (b) the mean at ``amplitude``; both on the
+    explorer's fixed torque axis (:func:`torque_limits`).
+
+    Parameters
+    ----------
+    means, amplitudes : tuple of float
+        Settings of panels (b) and (a) [N·m] (within the sliders' ranges, :data:`TORQUE_SLIDERS`).
+    mean, amplitude : float
+        The value held fixed in panels (a) and (b) [N·m].
+    frequency : float
+        Excitation frequency [rad/s].
+    n_samples : int
+        Samples over one revolution.
+
+    Returns
+    -------
+    (Figure, ndarray of Axes)
+    """
+    import matplotlib.pyplot as plt
+
+    from rattle._validate import check_range
+
+    for name, values in (("mean", (*means, mean)), ("amplitude", (*amplitudes, amplitude))):
+        _, lo, hi, _ = TORQUE_SLIDERS[name]
+        for v in values:
+            check_range(name, v, lo, hi)
+    base = _engine(mean, amplitude, frequency)
+    t_rev = base.revolution_period(2)
+    t = np.linspace(0.0, t_rev, n_samples)
+    crank = np.degrees(base.crank_speed(2) * t)
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4), sharey=True, layout="constrained")
+    cases = ((axes[0], [(mean, a) for a in amplitudes], "amplitude", f"(a) mean {mean:g} N·m"),
+             (axes[1], [(m, amplitude) for m in means], "mean", f"(b) fluctuation {amplitude:g} N·m"))
+    for ax, settings, varied, title in cases:
+        for i, (m, a) in enumerate(settings):
+            value = a if varied == "amplitude" else m
+            ax.plot(crank, _engine(m, a, frequency).torque(t), color=f"C{i}", lw=1.5,
+                    label=f"{varied} {value:g} N·m")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlim(0, 360)
+        ax.set_xticks(np.arange(0, 361, 90))
+        ax.set_xlabel("crank angle [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right", ncol=2)
+    axes[0].set_ylim(*torque_limits())
+    axes[0].set_ylabel("engine torque [N·m]")
+    return fig, axes

@@ -18,7 +18,9 @@ from rattle.components.excitation import EngineTorque
 REGION_COLORS = {1: "C3", 0: "0.55", -1: "C0"}
 
 
-def plot_engine_torque(tau: EngineTorque, n_samples: int = 721, order: int = 2):
+def plot_engine_torque(tau: EngineTorque, n_samples: int = 721, order: int = 2, *, ax=None,
+                       ylim: tuple[float, float] | None = None, fluctuation_levels: dict[str, float] | None = None,
+                       source: str = ""):
     """Engine torque over one crankshaft revolution (analogue of Zhao 2002, Fig 2.2).
 
     Parameters
@@ -29,26 +31,52 @@ def plot_engine_torque(tau: EngineTorque, n_samples: int = 721, order: int = 2):
         Number of samples over the revolution.
     order : int
         Engine order of the fundamental (2 for a four-stroke four-cylinder engine).
+    ax : matplotlib Axes, optional
+        Draw here (default: a new figure).
+    ylim : (float, float), optional
+        Fixed torque limits [N·m] (default: matplotlib's).
+    fluctuation_levels : dict of str to float, optional
+        Thesis levels of the fluctuation, label -> share of the mean [-]: drawn as dotted lines at
+        ``mean * (1 +- share)``, labelled with ``source``.
+    source : str
+        Where ``fluctuation_levels`` come from (e.g. "Zhao (2002), §2.2.1").
     """
     t_rev = tau.revolution_period(order)
     t = np.linspace(0.0, t_rev, n_samples)
     crank_deg = np.degrees(tau.crank_speed(order) * t)
-    fig, ax = plt.subplots(figsize=(6.4, 3.4), layout="constrained")
-    ax.plot(crank_deg, tau.torque(t), color="C0", label=r"$\tau(t)$")
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 3.6), layout="constrained")
+    else:
+        fig = ax.figure
+    ax.plot(crank_deg, tau.torque(t), color="C0", lw=1.8, label=r"ours: $\tau(t)$, eq 4.12")
     ax.axhline(tau.mean, color="0.4", ls="--", lw=1, label=rf"mean $\tau_m$ = {tau.mean:g} N·m")
+    for i, (label, share) in enumerate((fluctuation_levels or {}).items()):
+        color = f"C{i + 1}"
+        for sign in (1.0, -1.0):
+            ax.axhline(tau.mean * (1.0 + sign * share), color=color, ls=":", lw=1.3,
+                       label=f"{source}: ±{share:.0%} ({label})" if sign > 0 else None)
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 90))
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     ax.set_xlabel("crank angle over one engine revolution [deg]")
     ax.set_ylabel("engine torque [N·m]")
-    ax.set_title(f"one revolution = {t_rev * 1e3:.0f} ms at the implied crank speed")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.set_title(f"one revolution = {t_rev * 1e3:.0f} ms at the implied crank speed", fontsize=9)
     ax.grid(alpha=0.3)
+    if fluctuation_levels:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    else:
+        ax.legend(loc="upper right", fontsize=8)
     return fig, ax
 
 
 def plot_clutch_characteristic(clutch: ClutchDamper, delta_range_deg: tuple[float, float] = (-20.0, 20.0),
-                               n_samples: int = 801):
-    """Clutch-damper torque against wind-up angle (analogue of Zhao 2002, Fig 2.12)."""
+                               n_samples: int = 801, *, thesis_angles: dict[str, float] | None = None):
+    """Clutch-damper torque against wind-up angle (analogue of Zhao 2002, Fig 2.12).
+
+    ``thesis_angles`` (label -> angle [deg]) are legible angles of the thesis figure, drawn as labelled
+    vertical bands (e.g. ``{"Zhao (2002) Fig 2.12: coast end": -13.0}``).
+    """
     d_deg = np.linspace(*delta_range_deg, n_samples)
     torque = clutch.torque(np.radians(d_deg))
     fig, ax = plt.subplots(figsize=(6.4, 3.6), layout="constrained")
@@ -60,6 +88,8 @@ def plot_clutch_characteristic(clutch: ClutchDamper, delta_range_deg: tuple[floa
     for b in clutch.breakpoints:
         ax.axvline(np.degrees(b), color="0.6", ls=":", lw=1)
     ax.axhline(0.0, color="0.3", lw=0.6)
+    for label, angle in (thesis_angles or {}).items():
+        ax.axvspan(angle - 0.5, angle + 0.5, color="k", alpha=0.12, label=label)
     ax.set_xlabel(r"wind-up angle $\theta_1-\theta_2$ [deg]  (coast $<0<$ drive)")
     ax.set_ylabel("clutch torque [N·m]")
     ax.legend(fontsize=8, loc="upper left")
@@ -73,7 +103,7 @@ def plot_powertrain_schematic(transmission, speed: int, ax=None):
     Gears are drawn as rectangles of their pitch diameter and face width at their axial stations:
     filled = fixed to its shaft, hatched = loose (floats through its backlash); the laden pair of
     ``speed`` is red, unladen pairs blue.  Synchronisers are diamonds; the engine/flywheel and clutch
-    sit at the input end, the lumped final drive and vehicle at the output end.
+    sit at the input end, the lumped final drive (differential, CV joints, drive shafts) at the output end.
     """
     cfg = transmission.speed(speed)
     a = transmission.centre_distance * 1e3
@@ -106,7 +136,8 @@ def plot_powertrain_schematic(transmission, speed: int, ax=None):
     span = x_hi - x_lo
     ax.annotate("engine + flywheel\n+ clutch damper", xy=(x_in_end, a), xytext=(x_in_end - 0.2 * span, a + 0.45 * a),
                 ha="center", va="bottom", fontsize=8, arrowprops={"arrowstyle": "->", "lw": 1})
-    ax.annotate("final drive +\nlumped vehicle", xy=(x_out_end, 0), xytext=(x_out_end - 0.2 * span, -0.75 * a),
+    ax.annotate("final drive (differential,\nCV joints, drive shafts)", xy=(x_out_end, 0),
+                xytext=(x_out_end - 0.2 * span, -0.75 * a),
                 ha="center", va="center", fontsize=8, arrowprops={"arrowstyle": "->", "lw": 1})
     ax.plot([], [], "s", color="C3", label=f"laden pair (speed {speed})")
     ax.plot([], [], "s", color="C0", label="unladen pair, fixed member")
@@ -121,11 +152,13 @@ def plot_powertrain_schematic(transmission, speed: int, ax=None):
     return fig, ax
 
 
-def plot_mesh_stiffness(mesh, n_periods: float = 2.0, n_samples: int = 2001, ax=None, label: str | None = None):
+def plot_mesh_stiffness(mesh, n_periods: float = 2.0, n_samples: int = 2001, ax=None, label: str | None = None,
+                        thesis_ticks: tuple[float, float, str] | None = None):
     """Synthesized mesh stiffness over ``n_periods`` base pitches (analogue of Zhao 2002, Fig 2.3 / 4.3).
 
     ``mesh`` is a :class:`rattle.components.mesh.MeshStiffness`; the x axis is the phase ``s`` in base pitches
-    (1 = one mesh period), with the number of tooth pairs in contact on the right axis.
+    (1 = one mesh period), with the number of tooth pairs in contact on the right axis.  ``thesis_ticks``
+    ``(lo, hi, label)`` draws the legible tick span of the thesis figure as a band on the stiffness axis.
     """
     s = np.linspace(0.0, n_periods, n_samples)
     if ax is None:
@@ -135,6 +168,8 @@ def plot_mesh_stiffness(mesh, n_periods: float = 2.0, n_samples: int = 2001, ax=
     k = np.asarray(mesh.at_phase(s), dtype=float)
     ax.plot(s, k / 1e6, color="C0", label=label or rf"$K(s)$, $\varepsilon$ = {mesh.eps:.2f}")
     ax.axhline(mesh.mean / 1e6, color="C0", ls="--", lw=1, label=f"mean {mesh.mean / 1e6:.0f} N/µm")
+    if thesis_ticks is not None:
+        ax.axhspan(thesis_ticks[0], thesis_ticks[1], color="C1", alpha=0.12, label=thesis_ticks[2])
     ax2 = ax.twinx()
     ax2.step(s, mesh.pairs_in_contact(s), where="post", color="0.5", lw=0.8)
     ax2.set_ylabel("tooth pairs in contact", color="0.4")
@@ -221,22 +256,3 @@ def plot_perturbation_growth(growth, period: float):
     ax.set_ylabel(r"growth $|\Delta q|_{\max}/\delta$")
     ax.grid(alpha=0.3, which="both")
     return fig, ax
-
-
-def plot_engine_torque_explorer(frequency: float = 38.8):
-    """An ipywidgets explorer of the engine torque: sliders for the mean and the fluctuation amplitude [N·m].
-
-    Returns the ``ipywidgets.interactive`` widget (its static state renders in the book; Python callbacks need a
-    running kernel).
-    """
-    import ipywidgets as widgets
-
-    def redraw(mean=150.0, amplitude=40.0):
-        plot_engine_torque(EngineTorque(mean=mean, amplitudes=(amplitude,), frequencies=(frequency,)), n_samples=361)
-        plt.show()
-
-    return widgets.interactive(
-        redraw,
-        mean=widgets.FloatSlider(value=150.0, min=10.0, max=200.0, step=5.0, description="mean [N·m]"),
-        amplitude=widgets.FloatSlider(value=40.0, min=0.0, max=80.0, step=2.0, description="amp. [N·m]"),
-    )
