@@ -96,7 +96,7 @@ def test_bad_inputs_name_the_parameter(tr, call, name):
 def test_table_2_1_uses_the_thesis_pair_of_every_speed(tr, monkeypatch):
     calls = []
 
-    def fake(transmission, speed, pair, *args):
+    def fake(transmission, speed, pair, *args, **kwargs):
         calls.append((speed, pair))
         return ("row", speed, pair)
 
@@ -111,7 +111,28 @@ def test_table_2_1_uses_the_thesis_pair_of_every_speed(tr, monkeypatch):
 @pytest.fixture(scope="module")
 def short_speed1(tr):
     return compare_speed(tr, 1, settle_periods=0, n_periods=2, samples_per_period=4096,
-                         exact_samples_per_period=2048)
+                         exact_samples_per_period=2048, free_pairs="all")
+
+
+def test_reuse_takes_over_the_decoupled_results(tr, short_speed1):
+    """The thesis structure (one free pair) reusing the all-pairs run: same decoupled numbers, own full model."""
+    r = compare_speed(tr, 1, settle_periods=0, n_periods=2, samples_per_period=4096, exact_samples_per_period=2048,
+                      reuse=short_speed1)
+    assert r.pairs == (2,)
+    for key in ("decoupled", "decoupled_exact", "decoupled_harmonic"):
+        assert r.value(key) == short_speed1.value(key)
+    assert set(r.e1["full"]["uniform"]) == {2}
+    assert r.value("full") != short_speed1.value("full")  # the other loose gears' impacts act on the shafts
+    # speed 1: no other unladen gear is lumped on the input-shaft station, so x is the same in both structures
+    li = lumped_inertia(tr, 1, 2)
+    assert r.inertia_ratio == pytest.approx(li.reflected / li.station_full, rel=1e-12)
+    assert short_speed1.inertia_ratio == pytest.approx(r.inertia_ratio, rel=1e-12)
+    with pytest.raises(ParameterError) as info:
+        compare_speed(tr, 1, settle_periods=1, n_periods=2, reuse=short_speed1)
+    assert info.value.name == "reuse"
+    with pytest.raises(ParameterError) as info:
+        compare_speed(tr, 1, free_pairs="some")
+    assert info.value.name == "free_pairs"
 
 
 def test_compare_speed_structure(short_speed1):
@@ -319,3 +340,49 @@ def test_pipeline_bad_inputs(tr, sampled_stage):
         with pytest.raises(ParameterError) as info:
             call()
         assert info.value.name == name
+
+
+# ------------------------------------------------------------------- thesis levels of Figs 2.13/2.14
+def test_harmonic_acceleration_bound_closed_form():
+    from rattle.thesis.levels import harmonic_acceleration_bound
+
+    # speed 5 + 15 sin(38.8 t) spans -10..20 rad/s; its acceleration amplitude is 15 * 38.8
+    assert harmonic_acceleration_bound(-10.0, 20.0, 38.8) == pytest.approx(15.0 * 38.8, rel=1e-15)
+    for args, name in (((1.0, 1.0, 38.8), "speed_hi"), ((0.0, 1.0, 0.0), "frequency")):
+        with pytest.raises(ParameterError) as info:
+            harmonic_acceleration_bound(*args)
+        assert info.value.name == name
+
+
+def test_rotation_from_the_windup_start_is_the_rigid_chain_closed_form(tr):
+    """Thesis configuration: from rest with the mean torque reacted, J theta'' = tau_a sin(wt) gives
+    theta(t) = tau_a / (J w) (t - sin(wt) / w); J is the chain inertia seen at the engine (r^T M r)."""
+    from rattle.thesis.levels import start_transient
+
+    base = build_baseline(tr, 1)
+    r = base.rigid_mode
+    j = float(r @ base.M @ r)
+    tau_a, w = 40.0, 38.8  # nt350.toml: excitation amplitude [N m] and frequency [rad/s]
+    assert tr.excitation.amplitudes == (tau_a,) and tr.excitation.frequencies == (w,)
+    st = start_transient(tr, "windup", t_end=0.5, dt=1e-4)
+    t = 0.5
+    assert st["rotation"] == pytest.approx(tau_a / (j * w) * (t - math.sin(w * t) / w), rel=0.01)
+    # the speed swings between 0 and 2 tau_a / (J w) (the clutch mode adds a small ripple)
+    assert st["omega_range"][0] == pytest.approx(0.0, abs=0.05 * 2 * tau_a / (j * w))
+    assert st["omega_range"][1] == pytest.approx(2 * tau_a / (j * w), rel=0.05)
+
+
+def test_pinion_speed_inside_fig_2_13_axis_only_in_the_thesis_configuration(tr):
+    """Zhao (2002) Fig 2.13: pinion speed ticks -10..20 rad/s, so a steady acceleration at 38.8 rad/s of at most
+    38.8 * 15 = 582 rad/s^2.  The thesis configuration stays inside; the vehicle configuration cruises above it."""
+    from rattle.thesis.levels import harmonic_acceleration_bound, start_transient, thesis_level
+
+    lo = thesis_level("Fig 2.13/2.14", "omega1_min_dec")["value"]
+    hi = thesis_level("Fig 2.13/2.14", "omega1_max_dec")["value"]
+    assert (lo, hi) == (-10.0, 20.0)
+    st = start_transient(tr, "windup", t_end=0.5, dt=1e-4)
+    assert lo <= st["omega_range"][0] and st["omega_range"][1] <= hi
+    assert st["steady_alpha"] <= harmonic_acceleration_bound(lo, hi, 38.8)
+    veh = load_transmission(configuration="vehicle")
+    sv = start_transient(veh, veh.excitation.initial_state, t_end=0.5, dt=1e-4)
+    assert sv["omega_range"][1] > hi

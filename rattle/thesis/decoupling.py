@@ -19,10 +19,7 @@ the baseline.  Two models of one engaged speed are compared:
 
     is driven by the baseline's driving-member acceleration :math:`\ddot\theta_d(t)`.
 
-The decoupled model is solved by the one pipeline of :mod:`rattle.simulation.decoupled`
-(:func:`~rattle.simulation.decoupled.decoupled_baseline`, then
-:meth:`~rattle.simulation.decoupled.DecoupledBaseline.solve_pair` per pair) in three variants, because
-they cost very differently:
+The decoupled model is solved by the pipeline of :mod:`rattle.simulation.decoupled` in three variants:
 
 ``"decoupled"`` (sampled drive, LSODA)
     the baseline integrated with Radau, its driving acceleration sampled on a uniform grid and
@@ -32,12 +29,8 @@ they cost very differently:
     the same baseline samples as a :class:`~rattle.components.drives.PiecewiseLinearDrive`, every SDOF solved
     by the exact piecewise solver (:func:`rattle.solvers.exact.solve_pair_exact`);
 ``"decoupled_harmonic"`` (harmonic drive, exact SDOF)
-    no baseline integration at all: at the cruise operating point the rigid baseline is linear (the
-    clutch stays in one stage), so its steady response to the engine harmonics is the frequency
-    response of the linearised model, :math:`X_j = (K - \omega_j^2 M + i\omega_j C)^{-1} e_e A_j`
-    (:func:`~rattle.simulation.drives.harmonic_response`); the driving acceleration is then a
-    :class:`~rattle.components.drives.HarmonicDrive` and the SDOF is solved exactly.  It omits the baseline's
-    start-up transient, which has died out in the averaging window.
+    no baseline integration: the steady frequency response of the linearised rigid baseline
+    (:func:`~rattle.simulation.drives.harmonic_response`) drives the exact SDOF; it omits the start-up transient.
 
 Rattle index
 ------------
@@ -48,7 +41,7 @@ starts after ``settle_periods`` periods.  Two evaluations are reported:
 * ``"thesis"`` — forward differences of the velocities on each solver's own grid and a plain sample
   mean (the thesis's procedure; grid dependent, see :mod:`rattle.analysis.indices`);
 * ``"uniform"`` — the velocities resampled on a uniform grid of 65536 intervals per period, central
-  differences and the trapezoid rule (the dossier's recommendation).
+  differences and the trapezoid rule (the recommendation of book/parameters.md#readings-of-garbled-equations).
 
 Because the rattle is chaotic, full and decoupled trajectories part after a few periods and only
 statistics compare.  The standard error of each windowed E1 is estimated by batch means over single
@@ -94,7 +87,7 @@ from rattle.solution import ContactEvent, Solution
 from rattle.solvers.ode import solve_pair_ode
 from rattle.transmission.spec import Transmission
 
-#: Zhao (2002), Table 2.1: speed -> (pair, decoupled E1, full E1, printed ratio).
+#: Speed -> (pair, decoupled E1, full E1, printed ratio), as printed in Table 2.1 of Zhao (2002).
 THESIS_TABLE_2_1: dict[int, tuple[int, float, float, float]] = {
     1: (2, 0.8741, 0.7904, 1.1059),
     2: (1, 0.5130, 0.4672, 1.0980),
@@ -103,12 +96,12 @@ THESIS_TABLE_2_1: dict[int, tuple[int, float, float, float]] = {
     5: (1, 0.6932, 0.6325, 1.0959),
 }
 
-
-
+#: Which unladen pairs get their own DOF in the full model of :func:`compare_speed`: only the reported one (the
+#: structure of Zhao 2002, Fig 2.11, applied to every speed) or all of them.
+FREE_PAIRS = ("reported", "all")
 
 #: E1 evaluations reported by the study (see the module docstring).
 E1_METHODS = ("thesis", "uniform")
-
 
 #: Largest step of the full model (:func:`rattle.simulation.full.simulate_full_model` default) [s], used for the
 #: "matched" thesis-method SDOF.
@@ -532,12 +525,16 @@ def compare_speed(
     samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
     exact_samples_per_period: int = 16384,
     rtol: float = 1e-7,
+    free_pairs: str = "reported",
+    initial: str | None = None,
+    reuse: SpeedComparison | None = None,
 ) -> SpeedComparison:
     """Full and decoupled models of one speed (rigid shafts), E1 of every unladen pair.
 
-    The full model has all unladen pairs free with their backlash (:func:`rattle.models.full.build_full`,
-    default ``pairs``); the decoupled baseline lumps all of them (eq 2.19).  Both start at the
-    cruise operating point with every loose gear centred in its backlash and co-moving.
+    The full model has the reported pair (``free_pairs="reported"``, the structure of Fig 2.11 and, we read,
+    of Table 2.1) or all unladen pairs (``"all"``) free with their backlash (:func:`rattle.models.full.build_full`);
+    the decoupled baseline lumps all of them (eq 2.19).  Both start from the transmission's
+    ``excitation.initial_state`` (or ``initial``) with every loose gear centred in its backlash and co-moving.
 
     Parameters
     ----------
@@ -557,6 +554,13 @@ def compare_speed(
         Uniform samples per period of the exact solutions' equations-of-motion accelerations [-].
     rtol : float
         Relative tolerance of the full model (LSODA, :func:`rattle.simulation.full.simulate_full_model`) [-].
+    free_pairs : {"reported", "all"}
+        Unladen pairs with their own DOF in the full model (:data:`FREE_PAIRS`).
+    initial : {"windup", "rest", "equilibrium"}, optional
+        Start of both models (default the transmission's).
+    reuse : SpeedComparison, optional
+        A comparison of the same speed, pair and window whose decoupled results (which do not depend on
+        ``free_pairs``) are taken over instead of being solved again; it must cover every pair of this full model.
 
     Returns
     -------
@@ -568,6 +572,11 @@ def compare_speed(
     if isinstance(n_periods, bool) or not isinstance(n_periods, int) or n_periods < 2:
         raise ParameterError("n_periods", n_periods, "an integer >= 2 (standard error by batch means)")
     check_positive("rtol", rtol)
+    check_choice("free_pairs", free_pairs, FREE_PAIRS)
+    if reuse is not None and (reuse.speed, reuse.pair, reuse.settle_periods, reuse.n_periods) != (
+            sp, p, settle_periods, n_periods):
+        raise ParameterError("reuse", (reuse.speed, reuse.pair, reuse.settle_periods, reuse.n_periods),
+                             f"a comparison of speed {sp}, pair {p}, {settle_periods} + {n_periods} periods")
     ex = transmission.excitation
     omega = ex.frequencies[int(np.argmax(ex.amplitudes))]
     win = _Window(2.0 * math.pi / omega, settle_periods, n_periods)
@@ -585,9 +594,9 @@ def compare_speed(
             per[key] = [float(x) for x in ms_g / ms_f]
 
     # ---- full model: all unladen pairs free
-    fm: FullModel = build_full(transmission, sp)
+    fm: FullModel = build_full(transmission, sp, pairs=None if free_pairs == "all" else (p,))
     w0 = time.perf_counter()
-    sf = simulate_full_model(fm, span, rtol=rtol)
+    sf = simulate_full_model(fm, span, rtol=rtol, initial=initial)
     wall["full"] = time.perf_counter() - w0
     nb, n = fm.baseline.n_dof, fm.n_dof
     pairs = fm.pairs
@@ -600,12 +609,28 @@ def compare_speed(
         store("full", pid, _per_period_ms(sf.t, sig.v_g, win, spp), ms_f_full)
         imp["full"][pid] = _impacts(_pair_events(sf, pid), win)
 
+    if reuse is not None:
+        if not set(pairs) <= set(reuse.e1["decoupled"]["uniform"]):
+            raise ParameterError("reuse", reuse.pairs, f"a comparison covering the pairs {pairs}")
+        for key in STUDY_MODELS:
+            if key != "full":
+                e1s[key], ses[key], imp[key] = reuse.e1[key], reuse.se[key], reuse.impacts[key]
+                per[key] = reuse.per_period[key]
+        wall.update({k: v for k, v in reuse.wall.items() if k != "full"})
+        gf = fm.baseline.driver(p)
+        return SpeedComparison(
+            speed=sp, pair=p, pairs=pairs, period=win.period, window=(win.t_start, win.t_end), n_periods=n_periods,
+            settle_periods=settle_periods, e1=e1s, e1_thesis_matched=reuse.e1_thesis_matched, se=ses,
+            per_period=per, impacts=imp, inertia_ratio=gf.driven_inertia * gf.ratio**2 / float(fm.baseline.M[
+                gf.dof, gf.dof]), e1_locked=reuse.e1_locked, wall=wall, driving_amplitude=reuse.driving_amplitude,
+            flywheel_amplitude=reuse.flywheel_amplitude)
+
     # ---- decoupled (the pipeline): lumped baseline, sampled driving accelerations
     base = build_baseline(transmission, sp)
-    stage = decoupled_baseline(base, span, "sampled", sample_dt=DRIVE_SAMPLE_DT)
+    stage = decoupled_baseline(base, span, "sampled", sample_dt=DRIVE_SAMPLE_DT, initial=initial)
     wall["baseline"] = stage.wall
     sb = stage.solution
-    sn = simulate_baseline(base, span)  # native grid: the flywheel signal of the thesis method
+    sn = simulate_baseline(base, span, initial=initial)  # native grid: the flywheel signal of the thesis method
     n0 = base.n_dof
     v_f_base = sb.y[:, n0 + base.engine_dof]
     ms_f_base = _per_period_ms(sb.t, v_f_base, win, spp)
@@ -732,6 +757,8 @@ def table_2_1(
     settle_periods: int = 6,
     n_periods: int = 20,
     samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
+    free_pairs: str = "reported",
+    reuse: Table21 | None = None,
 ) -> Table21:
     """Table 2.1 of Zhao (2002) with our models: decoupled and full E1 for every requested speed.
 
@@ -742,8 +769,11 @@ def table_2_1(
         Speeds (default all five).
     pairs : dict, optional
         ``speed -> pair`` reported; default :data:`THESIS_PAIRS` (speed 1 pair 2, speeds 2–5 pair 1).
-    settle_periods, n_periods, samples_per_period
+    settle_periods, n_periods, samples_per_period, free_pairs
         As in :func:`compare_speed`.
+    reuse : Table21, optional
+        A table of the same speeds and windows whose decoupled results are taken over
+        (:func:`compare_speed`'s ``reuse``).
 
     Returns
     -------
@@ -756,7 +786,9 @@ def table_2_1(
     if not sps:
         raise ParameterError("speeds", speeds, "at least one speed")
     chosen = [check_study_pair(transmission, s, None if pairs is None else pairs.get(s)) for s in sps]  # all first
-    rows = [compare_speed(transmission, sp, p, settle_periods, n_periods, samples_per_period) for sp, p in chosen]
+    check_choice("free_pairs", free_pairs, FREE_PAIRS)
+    rows = [compare_speed(transmission, sp, p, settle_periods, n_periods, samples_per_period, free_pairs=free_pairs,
+                          reuse=None if reuse is None else reuse.row(sp)) for sp, p in chosen]
     return Table21(tuple(rows))
 
 
@@ -774,20 +806,10 @@ def time_models(transmission: Transmission, speed: int = 1, t_end: float = 1.0, 
                 pairs: Sequence[int] | None = None) -> dict[str, float]:
     """Best-of-``repeats`` wall-clock times [s] of the full and the decoupled models over ``(0, t_end)``.
 
-    All unladen pairs of ``speed`` (or ``pairs``) rattle, rigid shafts, constant laden mesh, output on
-    each solver's own grid.  Keys:
-
-    * ``full`` — :func:`rattle.simulation.full.simulate_full_model` (coupled, contact events and restarts);
-    * ``decoupled_package`` — :func:`rattle.simulation.decoupled.simulate_decoupled` (the pipeline laid out like
-      the full model: Radau baseline sampled every 1e-5 s, LSODA SDOFs on the full model's step limits,
-      output every 1e-4 s);
-    * ``baseline`` — stage 1 of the pipeline, sampled: the lumped baseline alone (Radau, driving
-      acceleration sampled every 1e-4 s, :func:`rattle.simulation.decoupled.decoupled_baseline`);
-    * ``sdof_ode`` — stage 2 on those samples with LSODA (:func:`rattle.solvers.pair_methods.solve_pair`
-      defaults, cubic spline of the samples);
-    * ``sdof_exact`` — stage 2 on the same samples with the exact solver (piecewise-linear drive);
-    * ``harmonic`` — both stages with the harmonic drive: frequency response of the linearised baseline
-      + exact SDOFs (no integration).
+    All unladen pairs of ``speed`` (or ``pairs``) rattle, rigid shafts, constant laden mesh.  Keys: ``full``
+    (:func:`rattle.simulation.full.simulate_full_model`), ``decoupled_package``
+    (:func:`rattle.simulation.decoupled.simulate_decoupled`), ``baseline`` (stage 1, sampled), ``sdof_ode`` and
+    ``sdof_exact`` (stage 2 with LSODA or the exact solver), ``harmonic`` (frequency response + exact SDOFs).
 
     Parameters
     ----------

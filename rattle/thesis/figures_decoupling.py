@@ -137,7 +137,7 @@ def plot_four_dof_schematic(study: FourDofStudy | None = None):
         box(ax, 1.8, 0.0, 0.9, 0.7, "input shaft\n$I_{22}$" + ("" if full else "\n$+I_{44}(r_{b12}/r_{b22})^2$"),
             fc="0.92")
         spring(ax, 2.25, 3.15, 0.0, "laden mesh $k_1$")
-        box(ax, 3.6, 0.0, 0.9, 0.7, "output shaft\n$I_{33}$ + vehicle", fc="0.92")
+        box(ax, 3.6, 0.0, 0.9, 0.7, "output shaft\n$I_{33}$ + final drive", fc="0.92")
         ax.annotate("", xy=(4.4, 0.0), xytext=(4.05, 0.0), arrowprops={"arrowstyle": "<-", "lw": 1})
         ax.text(4.45, 0.0, "road\nload", va="center", fontsize=7)
         if full:
@@ -165,16 +165,18 @@ def plot_four_dof_schematic(study: FourDofStudy | None = None):
     return fig, axes
 
 
-def plot_table_2_1(table: Table21):
+def plot_table_2_1(table: Table21, others: dict | None = None):
     """Decoupled / full E1 ratios per speed (ours, both methods, with standard errors) next to the thesis's.
 
-    The right panel shows the per-period E1 of the reported pair (uniform), decoupled and full.
+    ``others`` (label -> :class:`Table21`, e.g. all pairs free, the vehicle configuration) adds their ODE-SDOF
+    ratios as markers with standard-error bars.  The right panel shows the per-period E1 of the reported pair
+    (uniform), decoupled and full.
     """
     from rattle.thesis.decoupling import THESIS_TABLE_2_1
 
     speeds = [r.speed for r in table.rows]
     x = np.arange(len(speeds))
-    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8), layout="constrained")
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), layout="constrained")
     ax = axes[0]
     w = 0.2
     thesis = [THESIS_TABLE_2_1[s][3] if s in THESIS_TABLE_2_1 else np.nan for s in speeds]
@@ -185,13 +187,21 @@ def plot_table_2_1(table: Table21):
         ratios = table.ratios("uniform", key)
         se = [r.ratio_se(key) for r in table.rows]
         ax.bar(x + (k - 0.5) * w, ratios, w, yerr=se, capsize=2, color=color, label=label)
+    hi_other = []
+    for k, (label, tab) in enumerate((others or {}).items()):
+        q = tab.ratios("uniform")
+        hi_other.extend(q)
+        ax.errorbar(x + 2.5 * w + 0.12 * k, q, yerr=[r.ratio_se() for r in tab.rows], fmt="DsPX"[k % 4], ms=4,
+                    color=f"C{4 + k}", capsize=2, lw=0.8, label=f"ours: {label}")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(1.05, 1.15, color="C1", alpha=0.08, lw=0)
     ax.set_xticks(x, [f"speed {s}\npair {r.pair}" for s, r in zip(speeds, table.rows, strict=True)], fontsize=8)
     ax.set_ylabel("E1 decoupled / E1 full [-]")
     lo = min(0.9, float(np.nanmin(table.ratios("uniform"))) - 0.05)
-    ax.set_ylim(lo, max(1.25, float(np.nanmax([*thesis, *table.ratios("uniform", "decoupled_harmonic")])) + 0.05))
-    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    top = float(np.nanmax([*thesis, *table.ratios("uniform"), *table.ratios("uniform", "decoupled_harmonic"),
+                           *hi_other]))
+    ax.set_ylim(min([lo, *(v - 0.05 for v in hi_other)]), max(1.25, top + 0.08))
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
     ax.set_title("uniform E1 ratio (bars: ±1 standard error); band 1.05-1.15", fontsize=9)
     ax.grid(alpha=0.3, axis="y")
     ax = axes[1]
@@ -208,3 +218,51 @@ def plot_table_2_1(table: Table21):
     ax.grid(alpha=0.3, axis="y")
     return fig, axes
 
+
+
+def plot_driving_gear_configs(studies: dict, levels: dict):
+    """Figs 2.13/2.14 in both configurations: pinion rotation from rest, speed and acceleration.
+
+    Columns are the configurations (``studies``: name -> :class:`FourDofStudy`), the full model drawn under the
+    decoupled one in every panel; the thesis's legible axis levels are drawn as dashed lines.
+
+    Parameters
+    ----------
+    studies : dict
+        Configuration name -> study (e.g. ``{"thesis": ..., "vehicle": ...}``).
+    levels : dict
+        Thesis levels to draw: ``"theta"`` (largest legible angle tick [rad]), ``"omega"`` (``(lo, hi)`` of the
+        legible speed ticks [rad/s]), ``"alpha"`` (``(lo, hi)`` acceleration ticks [rad/s²]); each value a
+        ``(numbers, source)`` pair.
+    """
+    names = list(studies)
+    fig, axes = plt.subplots(3, len(names), figsize=(5.2 * len(names), 7.4), sharex=True, layout="constrained",
+                             squeeze=False)
+    rows = (("rotation from the start [rad]", lambda s: s.y[:, 1] - s.y[0, 1], "theta"),
+            ("speed [rad/s]", lambda s: s.y[:, 5], "omega"),
+            ("acceleration [rad/s²]", lambda s: s.extras["alpha"][:, 1], "alpha"))
+    for j, name in enumerate(names):
+        st = studies[name]
+        for i, (label, fn, key) in enumerate(rows):
+            ax = axes[i, j]
+            ax.plot(st.full.t, fn(st.full), color="C3", lw=0.6, label="full")
+            ax.plot(st.decoupled.t, fn(st.decoupled), color="C0", lw=1.0, label="decoupled")
+            vals, source = levels[key]
+            for v in np.atleast_1d(vals):
+                ax.axhline(float(v), color="k", ls="--", lw=0.9)
+            ax.text(0.01, 0.97, source, transform=ax.transAxes, fontsize=7, va="top", color="0.25",
+                    bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
+            ax.grid(alpha=0.3)
+            if j == 0:
+                ax.set_ylabel(label)
+        axes[0, j].set_title(f"{name} configuration", fontsize=10)
+        axes[-1, j].set_xlabel("time [s]")
+    for i in range(3):
+        lo = min(ax.get_ylim()[0] for ax in axes[i])
+        hi = max(ax.get_ylim()[1] for ax in axes[i])
+        for ax in axes[i]:
+            ax.set_ylim(lo, hi)
+    axes[0, 0].legend(fontsize=8, loc="lower right")
+    fig.suptitle("driving pinion of pair 2 (input shaft), speed 1, from rest: ours against Zhao (2002) "
+                 "Figs 2.13/2.14 axes (dashed)", fontsize=10)
+    return fig, axes

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from rattle.analysis.explorer import build_explorer, explore
+from rattle.errors import ParameterError
 from rattle.transmission import Transmission, load_transmission, transmission_from_dict
 from rattle.transmission.load import read_transmission_dict
 
@@ -30,7 +31,11 @@ __all__ = [
     "PLAUSIBLE_FLANK_STIFFNESS",
     "contact_stiffness_study",
     "drag_modes",
+    "harmonic_acceleration_bound",
     "implied_inertia",
+    "start_transient",
+    "stiffness_for",
+    "thesis_level",
     "transmission_with",
 ]
 
@@ -66,6 +71,82 @@ def implied_inertia(torque_amplitude: float, frequency: float, angle: float, tim
     0.172
     """
     return torque_amplitude * time / (frequency * angle)
+
+
+def harmonic_acceleration_bound(speed_lo: float, speed_hi: float, frequency: float) -> float:
+    """Largest acceleration amplitude [rad/s²] of a motion at one frequency whose speed stays in a range.
+
+    A speed ``ω̄ + W sin ωt`` inside ``[speed_lo, speed_hi]`` has ``W <= (speed_hi − speed_lo)/2`` and an
+    acceleration amplitude ``ω W``.  Applied to the speed axis of a figure, it bounds the *steady* acceleration at
+    the excitation frequency that the figure's speed curve allows; anything larger must come from other
+    frequencies (impacts, a start-up transient).
+
+    Parameters
+    ----------
+    speed_lo, speed_hi : float
+        Speed range [rad/s], ``speed_lo < speed_hi``.
+    frequency : float
+        ``ω`` [rad/s], > 0.
+
+    Examples
+    --------
+    >>> round(harmonic_acceleration_bound(-10.0, 20.0, 38.8), 1)   # Fig 2.13's speed axis at 38.8 rad/s
+    582.0
+    """
+    from rattle.errors import ParameterError
+
+    if not speed_hi > speed_lo:
+        raise ParameterError("speed_hi", speed_hi, f"> speed_lo = {speed_lo:g} rad/s")
+    if not frequency > 0.0:
+        raise ParameterError("frequency", frequency, "> 0 rad/s")
+    return 0.5 * frequency * (speed_hi - speed_lo)
+
+
+def start_transient(transmission: Transmission, initial: str, *, speed: int = 1, pair: int = 2,
+                    t_end: float = 0.5, dt: float = 1.0e-5) -> dict[str, Any]:
+    """Driving-gear acceleration of the lumped (decoupled) baseline from a given start, and its steady level.
+
+    The baseline of ``speed`` (rigid shafts, every unladen gear lumped, eq 2.19) is integrated from the start
+    ``initial`` (see :meth:`rattle.models.baseline.BaselineModel.initial_state`) for ``t_end``; the acceleration
+    of the driving member of ``pair`` is compared over the whole run and over its last excitation period.
+
+    Parameters
+    ----------
+    transmission : Transmission
+    initial : {"windup", "rest", "equilibrium"}
+    speed, pair : int
+        Engaged speed and the unladen pair whose driving member is read (default the 2nd pinion of speed 1).
+    t_end, dt : float
+        Simulated time and output step [s].
+
+    Returns
+    -------
+    dict
+        ``initial``, ``configuration``, ``max_alpha`` and ``t_max_alpha`` (largest ``|θ''|`` [rad/s²] and when [s]),
+        ``steady_alpha`` (largest ``|θ''|`` in the last period), ``omega_range`` [rad/s] and ``rotation`` [rad]
+        (angle turned over the run).
+    """
+    from rattle.models.baseline import build_baseline
+    from rattle.simulation.baseline import simulate_baseline
+
+    t_end = float(t_end)
+    base = build_baseline(transmission, speed)
+    g = base.driver(pair)
+    ex = transmission.excitation
+    period = 2.0 * math.pi / ex.frequencies[int(np.argmax(ex.amplitudes))]
+    if not t_end > period:
+        from rattle.errors import ParameterError
+
+        raise ParameterError("t_end", t_end, f"> one excitation period ({period:.4f} s)")
+    te = np.linspace(0.0, t_end, round(t_end / dt) + 1)
+    sol = simulate_baseline(base, (0.0, t_end), t_eval=te, initial=initial)
+    a = sol.extras["alpha"][:, g.dof]
+    w = sol.y[:, base.n_dof + g.dof]
+    k = int(np.argmax(np.abs(a)))
+    late = sol.t >= t_end - period
+    return {"initial": initial, "configuration": transmission.configuration, "max_alpha": float(np.abs(a[k])),
+            "t_max_alpha": float(sol.t[k]), "steady_alpha": float(np.max(np.abs(a[late]))),
+            "omega_range": [float(w.min()), float(w.max())], "rotation": float(sol.y[-1, g.dof] - sol.y[0, g.dof])}
 
 
 def transmission_with(overrides: dict[str, Any], configuration: str | None = None,
@@ -157,6 +238,33 @@ def contact_stiffness_study(stiffnesses: Sequence[float] = tuple(np.geomspace(1e
 
 
 def stiffness_for(target: float, ks: Sequence[float], values: Sequence[float]) -> float:
-    """The stiffness [N/m] at which a power law fitted to ``values(ks)`` reaches ``target`` (log-log)."""
+    """The stiffness [N/m] at which a power law fitted to ``values(ks)`` reaches ``target`` (log-log).
+
+    Examples
+    --------
+    >>> round(stiffness_for(4.0, [1.0, 100.0], [1.0, 10.0]), 6)   # values = sqrt(k)
+    16.0
+    """
+    if len(ks) != len(values) or len(ks) < 2 or min(ks) <= 0 or min(values) <= 0 or target <= 0:
+        raise ParameterError("ks, values, target", (len(ks), len(values), target),
+                             "two or more positive (k, value) pairs and a positive target")
     slope, icpt = np.polyfit(np.log(ks), np.log(values), 1)
     return float(math.exp((math.log(target) - icpt) / slope))
+
+
+def thesis_level(item: str, key: str) -> dict[str, Any]:
+    """One reading of ``rattle/data/thesis_levels.toml`` (a tick, axis span or printed number of the thesis).
+
+    Examples
+    --------
+    >>> thesis_level("Fig 4.9/4.10", "theta_p2_max")["value"]
+    25.0
+    """
+    import tomllib
+    from importlib import resources
+
+    text = resources.files("rattle.data").joinpath("thesis_levels.toml").read_text(encoding="utf-8")
+    for lv in tomllib.loads(text)["level"]:
+        if lv["item"] == item and lv["key"] == key:
+            return lv
+    raise ParameterError("thesis level", f"{item}:{key}", "an (item, key) of rattle/data/thesis_levels.toml")
