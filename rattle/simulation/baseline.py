@@ -292,29 +292,50 @@ def energy_terms(model: BaselineModel, solution: Solution) -> dict[str, np.ndarr
     """
     n = model.n_dof
     th, om = solution.y[:, :n], solution.y[:, n:2 * n]
-    law = PiecewiseLinearLaw(model.clutch)
     kin = 0.5 * np.einsum("ti,ij,tj->t", om, model.M, om)
-    pot = 0.5 * np.einsum("ti,ij,tj->t", th, model.K, th)
-    windup = th[:, model.engine_dof] - th[:, model.hub_dof]
-    pot = pot + np.array([law.energy(float(d)) for d in windup])
+    pot = chain_potential(model, th)
     p_in = model.engine_torque.torque(solution.t) * om[:, model.engine_dof]
     p_load = om @ model.load
     p_diss = np.einsum("ti,ij,tj->t", om, model.C, om)
-    out = {
-        "kinetic": kin,
-        "potential": pot,
-        "input": cumulative_trapezoid(p_in, solution.t, initial=0.0),
-        "load_work": cumulative_trapezoid(p_load, solution.t, initial=0.0),
-        "dissipated": cumulative_trapezoid(p_diss, solution.t, initial=0.0),
-    }
-    par = np.zeros_like(kin)
+    p_par = None
     if model.laden.variation is not None:
         g = model.mesh_vector
         q, dq = th @ g, om @ g
         dk = np.asarray(model.laden.variation.at_angle(th[:, model.laden.dof_driving])) - model.laden.stiffness
-        par = cumulative_trapezoid(-dk * q * dq, solution.t, initial=0.0)
+        p_par = -dk * q * dq
+    return energy_balance(solution.t, kin, pot, p_in, p_load, p_diss, p_par)
+
+
+def chain_potential(model: BaselineModel, theta: np.ndarray) -> np.ndarray:
+    """Potential energy [J] of the baseline's springs at the angles ``theta`` [rad], shape (n_t, n_dof):
+    shafts and the laden mesh at its mean stiffness (``θᵀKθ/2``) plus the clutch damper's wind-up energy."""
+    law = PiecewiseLinearLaw(model.clutch)
+    pot = 0.5 * np.einsum("ti,ij,tj->t", theta, model.K, theta)
+    windup = theta[:, model.engine_dof] - theta[:, model.hub_dof]
+    return pot + np.array([law.energy(float(d)) for d in windup])
+
+
+def energy_balance(t: np.ndarray, kinetic: np.ndarray, potential: np.ndarray, p_in: np.ndarray,
+                   p_load: np.ndarray, p_diss: np.ndarray, p_parametric: np.ndarray | None = None,
+                   ) -> dict[str, np.ndarray]:
+    """The energy balance of a run from its energies [J] and powers [W] sampled at ``t`` [s].
+
+    Returns ``kinetic``, ``potential`` and the cumulative (trapezoid) ``input``, ``load_work``,
+    ``dissipated`` and, when ``p_parametric`` is given, ``parametric`` [J], with ``residual =
+    ΔE - input - load_work + dissipated - parametric`` [J] (zero for an exact solution).
+    """
+    out = {
+        "kinetic": kinetic,
+        "potential": potential,
+        "input": cumulative_trapezoid(p_in, t, initial=0.0),
+        "load_work": cumulative_trapezoid(p_load, t, initial=0.0),
+        "dissipated": cumulative_trapezoid(p_diss, t, initial=0.0),
+    }
+    par = np.zeros_like(kinetic)
+    if p_parametric is not None:
+        par = cumulative_trapezoid(p_parametric, t, initial=0.0)
         out["parametric"] = par
-    e = kin + pot
+    e = kinetic + potential
     out["residual"] = e - e[0] - out["input"] - out["load_work"] + out["dissipated"] - par
     return out
 

@@ -15,14 +15,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import cumulative_trapezoid
 
 from rattle.conventions import COAST, DRIVE, FREE
 from rattle.errors import ParameterError
-from rattle.models.baseline import PiecewiseLinearLaw
 from rattle.models.full import FullDynamics, FullModel, build_full
 from rattle.perturb import mechanical_scale, perturb_state
-from rattle.simulation.baseline import check_output_times, check_solver_args
+from rattle.simulation.baseline import chain_potential, check_output_times, check_solver_args, energy_balance
 from rattle.solution import Solution
 from rattle.solvers.piecewise import IMPLICIT, PiecewiseResult, integrate_piecewise
 from rattle.transmission.spec import Transmission
@@ -289,12 +287,8 @@ def full_energy(model: FullModel, solution: Solution) -> dict[str, np.ndarray]:
     base = model.baseline
     nb, n = base.n_dof, model.n_dof
     th, om = solution.y[:, :n], solution.y[:, n:2 * n]
-    M = model.M
-    law = PiecewiseLinearLaw(base.clutch)
-    kin = 0.5 * np.einsum("ti,ij,tj->t", om, M, om)
-    pot = 0.5 * np.einsum("ti,ij,tj->t", th[:, :nb], base.K, th[:, :nb])
-    windup = th[:, base.engine_dof] - th[:, base.hub_dof]
-    pot = pot + np.array([law.energy(float(d)) for d in windup])
+    kin = 0.5 * np.einsum("ti,ij,tj->t", om, model.M, om)
+    pot = chain_potential(base, th[:, :nb])
     q, dq, reg = solution.extras["q"], solution.extras["dq"], solution.extras["regime"]
     p_contact = np.zeros_like(kin)
     for j, c in enumerate(model.contacts):
@@ -305,14 +299,5 @@ def full_energy(model: FullModel, solution: Solution) -> dict[str, np.ndarray]:
     p_in = base.engine_torque.torque(solution.t) * om[:, base.engine_dof]
     p_load = om @ load
     p_diss = np.einsum("ti,ij,tj->t", om[:, :nb], base.C, om[:, :nb]) + p_contact
-    out = {
-        "kinetic": kin,
-        "potential": pot,
-        "input": cumulative_trapezoid(p_in, solution.t, initial=0.0),
-        "load_work": cumulative_trapezoid(p_load, solution.t, initial=0.0),
-        "dissipated": cumulative_trapezoid(p_diss, solution.t, initial=0.0),
-    }
-    e = kin + pot
-    out["residual"] = e - e[0] - out["input"] - out["load_work"] + out["dissipated"]
-    return out
+    return energy_balance(solution.t, kin, pot, p_in, p_load, p_diss)
 
