@@ -47,6 +47,20 @@ N_STATE = 22
 
 
 @njit(cache=True)
+def time_to_cover(v: float, acc: float, c: float) -> float:
+    """First time [s] at which ``v t + acc t²/2`` reaches the distance ``c >= 0`` [m] ahead (velocity
+    ``v`` [m/s] and acceleration ``acc`` [m/s²] counted positive towards it); ``inf`` if never.  The root
+    of the quadratic in its cancellation-free form.
+    """
+    if v > 0.0:
+        d_ = v * v + 2.0 * acc * c
+        return 2.0 * c / (math.sqrt(d_) + v) if d_ >= 0.0 else math.inf
+    if acc > 0.0:
+        return (math.sqrt(v * v + 2.0 * acc * c) - v) / acc
+    return math.inf
+
+
+@njit(cache=True)
 def _taylor_step(c_, b_, a_, j_, s_cap, m4):
     """Certified step ``(s, s_t)`` for a distance with value ``c_ >= 0`` and derivatives ``b_, a_, j_``.
 
@@ -54,24 +68,12 @@ def _taylor_step(c_, b_, a_, j_, s_cap, m4):
     ``s <= min(s_t, s_cap)`` is the first positive root of ``c + b s + k s²/2``, a lower bound of the
     distance on ``[0, min(s_t, s_cap)]`` because its fourth derivative is bounded by ``m4``.
     """
-    if b_ < 0.0:
-        d_ = b_ * b_ - 2.0 * a_ * c_
-        s_t = 2.0 * c_ / (math.sqrt(d_) - b_) if d_ >= 0.0 else math.inf
-    elif a_ < 0.0:
-        s_t = (b_ + math.sqrt(b_ * b_ - 2.0 * a_ * c_)) / -a_
-    else:
-        s_t = math.inf
+    s_t = time_to_cover(-b_, -a_, c_)  # the root of c + b s + a s²/2 (signs flipped: exact)
     big = s_t if s_t < s_cap else s_cap
     k_ = a_ - m4 * big * big / 12.0
     if j_ < 0.0:
         k_ += j_ * big / 3.0
-    if b_ < 0.0:
-        d_ = b_ * b_ - 2.0 * k_ * c_
-        s_ = 2.0 * c_ / (math.sqrt(d_) - b_) if d_ >= 0.0 else math.inf
-    elif k_ < 0.0:
-        s_ = (b_ + math.sqrt(b_ * b_ - 2.0 * k_ * c_)) / -k_
-    else:
-        s_ = math.inf
+    s_ = time_to_cover(-b_, -k_, c_)
     return (s_ if s_ < big else big), s_t
 
 
@@ -143,20 +145,6 @@ def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w
         st_h[n, 1, 0], st_h[n, 1, 1], st_h[n, 1, 2], st_h[n, 1, 3] = m0, m1, m2, m3
         n += 1
     return True
-
-
-@njit(cache=True)
-def time_to_cover(v: float, acc: float, c: float) -> float:
-    """First time [s] at which ``v t + acc t²/2`` reaches the distance ``c >= 0`` [m] ahead (velocity
-    ``v`` [m/s] and acceleration ``acc`` [m/s²] counted positive towards it); ``inf`` if never.  The root
-    of the quadratic in its cancellation-free form.
-    """
-    if v > 0.0:
-        d_ = v * v + 2.0 * acc * c
-        return 2.0 * c / (math.sqrt(d_) + v) if d_ >= 0.0 else math.inf
-    if acc > 0.0:
-        return (math.sqrt(v * v + 2.0 * acc * c) - v) / acc
-    return math.inf
 
 
 @njit(cache=True)
