@@ -75,8 +75,10 @@ offered; each returns weighted samples :math:`(t_k, a_k, w_k)` with
 ``kind="acceleration"`` uses supplied accelerations (e.g. computed from the
 equations of motion) instead of differentiating velocities.
 
-Ambiguities kept as options (book/parameters.md#readings-of-garbled-equations, [A])
----------------------------------------------------
+Ambiguities kept as options
+---------------------------
+Tag [A] of book/parameters.md#readings-of-garbled-equations:
+
 * ``form="rms"`` in :func:`e1` returns the ratio of RMS values (the square root
   of the mean-square ratio), one candidate explanation of the thesis's E1 < 1.
 * :math:`\langle\cdot\rangle` is the mean of the square, not the variance: a

@@ -7,7 +7,7 @@ as :func:`rattle.solvers.exact.solve_exact`.
 
 How.  The per-case constants (the closed-form model of
 :func:`rattle.solvers.exact_model.build_exact_model`) are packed into one parameter row per case, and one
-driver loop (:func:`_drive_batch`) calls the exact solver's own fast switch loop,
+driver loop (``_drive_batch``) calls the exact solver's own fast switch loop,
 ``rattle.solvers._exact_kernel.loop_fast``, case after case, into shared segment and event buffers; with
 numba the driver is compiled with the loop, so the whole batch runs without returning to Python.  There
 is no second switch loop here: the switches are those of ``solve_exact``'s fast path, bit for bit.

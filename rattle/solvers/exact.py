@@ -327,7 +327,7 @@ def kernel_inputs(
 ) -> tuple[list[float], list[float]]:
     """The parameters ``par`` and the initial state ``st`` of the fast loop, as Python float lists.
 
-    See :mod:`rattle.solvers._exact_kernel` for their layout; ``start`` is the boundary the state starts
+    See ``rattle.solvers._exact_kernel`` for their layout; ``start`` is the boundary the state starts
     on (None: inside a region), ``a_c`` the constant part of the excitation [m/s²].
     """
     if mod.harm:
