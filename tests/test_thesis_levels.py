@@ -104,16 +104,10 @@ def test_contact_stiffness_study_follows_the_square_root_law_of_linear_impacts()
     assert 0.3 < st["slopes"]["2"]["e1"] < 0.7 and 0.3 < st["slopes"]["2"]["max_force"] < 0.7
 
 
-def test_five_drag_modes_match_the_thesis_only_without_the_vehicle(tmp_path):
-    from rattle.thesis.chapter import Chapter
-
+def test_five_drag_modes_match_the_thesis_only_without_the_vehicle():
     settings = {"thesis": parametric.explorer_setting(4, 6, 1024),
                 "vehicle": parametric.explorer_setting(4, 6, 1024, load_transmission(configuration="vehicle"))}
     five = parametric.five_drags(settings, bisection_steps=6)
     thesis, vehicle = five["records"]["thesis"]["modes"], five["records"]["vehicle"]["modes"]
     assert [parametric._rattles(m) for m in thesis] == list(parametric.THESIS_MODES)
     assert vehicle[1:] == ["no impact"] * 4
-    ch = Chapter("t", tmp_path, "ci")
-    ch.result("Fig 5.6-5.10", ours=0.16, computed="c", test="t", holds=True)
-    table = nt350.record_summary(ch, "s")
-    assert table.count("\n") == 2 and "| Fig 5.6-5.10 |" in table and "**reproduced**" in table

@@ -473,18 +473,6 @@ def record_timing(ch, tab, n_periods: int, settle_periods: int) -> None:
                          f"(baseline + exact SDOFs), {ratio['harmonic']:.0f} (harmonic baseline + exact SDOFs)"))
 
 
-def record_summary(ch) -> None:
-    """The results-first summary of the page (``ch2_summary``): every ledger row of the chapter so far."""
-    rows = []
-    for r in ch.report.rows:
-        th = "-" if r.thesis_value is None else f"{r.thesis_value:.4g} {r.unit}".rstrip(" -")
-        ours = "-" if r.ours_value is None else f"{r.ours_value:.4g} {r.unit}".rstrip(" -")
-        fac = "-" if r.factor is None else f"{r.factor:.3g}"
-        rows.append([f"{{ref}}`{r.id} <{r.anchor}>`", r.computed, th, ours, fac, f"**{r.verdict}**"])
-    ch.markdown("ch2_summary", _md(["item", "what we computed (thesis configuration)", "Zhao (2002)", "ours",
-                                    "ours / thesis", "verdict"], rows))
-
-
 def record_explorer(ch, explorer, times: dict[str, Any]) -> None:
     """Regression record ``explorer_default`` (the widget's first result) and the redraw timings."""
     for k, v in times.items():

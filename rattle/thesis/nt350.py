@@ -672,15 +672,3 @@ def rattle_ticks(pair: int) -> dict[str, float]:
 
     return {k: float(thesis_level("Fig 4.11-4.14", key)["value"]) for k, key in RATTLE_TICKS.get(pair, {}).items()}
 
-
-def record_summary(ch, name: str) -> str:
-    """Glue ``name``: a Markdown table of the chapter's ledger rows so far (item, thesis, ours, factor, verdict)."""
-    def num(x):
-        return "—" if x is None else f"{x:.3g}"
-
-    lines = ["| item | Zhao (2002) | ours | factor ours/thesis | verdict |", "|---|---|---|---|---|"]
-    for r in ch.report.rows:
-        label = r.id + (" (vehicle configuration)" if "vehicle configuration" in r.computed else "")
-        ours = r.ours.replace("|", "\\|")
-        lines.append(f"| {label} | {r.thesis} | {ours} | {num(r.factor)} | **{r.verdict}** |")
-    return ch.markdown(name, "\n".join(lines))
