@@ -638,7 +638,13 @@ def record_stiffness(ch, st: dict[str, Any], e1_thesis: float, force_levels: dic
     need = {"e1_p2": stiffness_for(e1_thesis, ks, pp["2"]["e1"]),
             "force_p2": stiffness_for(force_levels["p2"], ks, pp["2"]["max_force_N"]),
             "force_p5": stiffness_for(force_levels["p5"], ks, pp["5"]["max_force_N"])}
-    ch.add("contact_stiffness", {"k": ks, "pairs": pp, "slopes": st["slopes"], "needed_k": need})
+    # the mode labels flip between "double-sided" and "irregular" under a 1e-12 perturbation at some
+    # stiffnesses, so the regression record has their counts over the stiffness grid, not the labels
+    from rattle.analysis.modes import MODE_LABELS
+
+    rec = {p: {**{k: v for k, v in d.items() if k != "modes"},
+               "mode_counts": {m: sum(x == m for x in d["modes"]) for m in MODE_LABELS}} for p, d in pp.items()}
+    ch.add("contact_stiffness", {"k": ks, "pairs": rec, "slopes": st["slopes"], "needed_k": need})
     head = ("| k [N/m] | plausible | E1 pair 2 | E1 pair 3 | E1 pair 4 | E1 pair 5 | peak force pair 2 [N] "
             "| peak force pair 5 [N] | mode pair 2 |\n|---|---|---|---|---|---|---|---|---|\n")
     rows = [f"| {k:.2g} | {'yes' if lo <= k <= hi else 'no'} | "
