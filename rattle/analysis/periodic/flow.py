@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rattle.errors import SolverError
+from rattle.perturb import perturb_state
 from rattle.solution import ContactEvent
 
 from .problem import PWLProblem
@@ -160,7 +161,8 @@ def march(problem: PWLProblem, z0: np.ndarray, n_max: int, *, n_periods: int = 1
     problem : PWLProblem
         The model.
     z0 : ndarray, shape (2,)
-        Start state at ``t0`` [m, m/s].
+        Start state at ``t0`` [m, m/s] (perturbed once by :func:`rattle.perturb.perturb_state`, a no-op
+        unless ``RATTLE_PERTURB`` is set).
     n_max : int
         Maximum number of maps (each ``n_periods`` excitation periods).
     n_periods : int
@@ -177,8 +179,8 @@ def march(problem: PWLProblem, z0: np.ndarray, n_max: int, *, n_periods: int = 1
     (z, n, history)
         Final state, number of maps done, scaled change per map.
     """
-    z = np.asarray(z0, dtype=float)
     sc = problem.state_scale
+    z = perturb_state(z0, sc)  # RATTLE_PERTURB (off by default): marching is where round-off can decide
     hist: list[float] = []
     n = 0
     while n < n_max:
