@@ -69,7 +69,9 @@ def test_notebook_has_parameters_cell_with_ci_setting(name):
 
 
 def test_notebooks_tracked_by_git_are_in_toc():
+    """Every chapter notebook is a page; ``app/`` holds the dashboard (``make app``), not a page."""
     tracked = subprocess.run(["git", "ls-files", "*.ipynb"], cwd=REPO, capture_output=True, text=True).stdout.split()
+    tracked = [t for t in tracked if not t.startswith("app/")]
     in_toc = {f"{n}.ipynb" for n in toc_notebooks()}
     assert set(tracked) <= in_toc, f"notebooks outside _toc.yml: {set(tracked) - in_toc}"
 
@@ -129,8 +131,10 @@ def test_chapter_opens_with_its_results_box(built_book, book_results, name):
     if not rows:
         pytest.skip(f"{name} computes no ledger rows")
     text = (built_book / f"{name}.html").read_text()
-    assert "Ours vs Zhao (2002)" in text, f"{name}: no results box"
-    assert text.index("Ours vs Zhao (2002)") < text.index("<h2"), f"{name}: the results box is not first"
+    body = text[text.index("<article"):]  # the page itself (the print table of contents above has an <h2>)
+    assert "Ours vs Zhao (2002)" in body, f"{name}: no results box"
+    assert "<h2" not in body or body.index("Ours vs Zhao (2002)") < body.index("<h2"), \
+        f"{name}: the results box is not above the first section"
 
 
 def test_api_page_documents_the_public_names(built_book):

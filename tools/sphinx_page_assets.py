@@ -17,7 +17,10 @@ def _dedupe_scripts(app: Any, pagename: str, templatename: str, context: dict, d
         return
     seen, kept = set(), []
     for js in scripts:
-        key = (str(js), repr(getattr(js, "attributes", {})))
+        # an inline script is registered once with filename None and once with "" (before and after the
+        # builder exists), so Sphinx's own check sees two different assets: compare the file name as text
+        name = getattr(js, "filename", js) or ""
+        key = (str(name), repr(sorted(getattr(js, "attributes", {}).items())))
         if key not in seen:
             seen.add(key)
             kept.append(js)

@@ -140,10 +140,16 @@ class Chapter:
             fig = fig[0]
         self.report.figure(fig, name)
         if glue:
-            fig.set_dpi(self.PAGE_DPI)
-            self._glue(name, fig)
-            import matplotlib.pyplot as plt
+            # glued as PNG bytes, so the page gets the figure whatever matplotlib backend the kernel has
+            # (a figure object is only rendered where the inline backend registered its formatter)
+            import io
 
+            import matplotlib.pyplot as plt
+            from IPython.display import Image
+
+            buf = io.BytesIO()
+            fig.savefig(buf, format="png", dpi=self.PAGE_DPI, bbox_inches="tight")
+            self._glue(name, Image(data=buf.getvalue(), format="png"))
             plt.close(fig)
 
     def glue(self, name: str, value: Any, fmt: str | None = None) -> str:
