@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import matplotlib
@@ -17,31 +18,106 @@ matplotlib.use("Agg")  # this process only; never exported to kernels (it would 
 CI_ROOT = REPO / "_build" / "ci"
 
 
+#: Seed of the suite's own perturbed regression run: not one of the baselines' seeds (1-7), so the run is
+#: an out-of-sample draw of the spread the statistical tolerances were derived from.
+SUITE_SEED = 1000
+PERTURBED_ROOT = REPO / "_build" / "ci-perturbed"
+
+
+def _book_command() -> list[str]:
+    return [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--root", str(CI_ROOT)]
+
+
+def _perturbed_command() -> list[str]:
+    return [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--results-only",
+            str(PERTURBED_ROOT / "results"), "--perturb", "1e-12", "--seed", str(SUITE_SEED)]
+
+
+class _Background:
+    """The session's two book runs (the CI build, then the perturbed run) in a background thread.
+
+    They start as soon as the tests are collected, while the unit tests run (the unit tests use one core,
+    the notebooks the other), and the tests that need them are moved to the end of the session; a fixture
+    waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
+    """
+
+    def __init__(self) -> None:
+        self.done = {"book": threading.Event(), "perturbed": threading.Event()}
+        self.result: dict[str, subprocess.CompletedProcess | None] = {"book": None, "perturbed": None}
+        self.thread: threading.Thread | None = None
+        self.proc: subprocess.Popen | None = None
+        self.stopped = False
+
+    def stop(self) -> None:
+        """Stop a run still going when the session ends early (``-x``, Ctrl-C): no orphaned build."""
+        self.stopped = True
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+
+    def start(self, runs: list[str]) -> None:
+        def work() -> None:
+            for name in ("book", "perturbed"):
+                if name in runs and not self.stopped:
+                    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+                    cmd = _book_command() if name == "book" else _perturbed_command()
+                    self.proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE,
+                                                 stderr=subprocess.PIPE, text=True)
+                    out, err = self.proc.communicate()
+                    self.result[name] = subprocess.CompletedProcess(cmd, self.proc.returncode, out, err)
+                self.done[name].set()
+
+        self.thread = threading.Thread(target=work, name="book-runs", daemon=True)
+        self.thread.start()
+
+    def wait(self, name: str) -> None:
+        if self.thread is None:  # not started at collection (e.g. a single test run directly): run it now
+            self.start([name])
+        self.done[name].wait()
+        proc = self.result[name]
+        if proc is not None and proc.returncode != 0:
+            pytest.fail(f"{name} run failed (rc={proc.returncode}):\n{proc.stdout[-5000:]}\n{proc.stderr[-5000:]}")
+
+
+_BACKGROUND = _Background()
+_REUSE = bool(os.environ.get("RATTLE_REUSE_BOOK"))
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """Run the tests that need a book run last, and start the runs they need in the background now."""
+    def needs(item, fixture: str) -> bool:
+        return fixture in getattr(item, "fixturenames", ())
+
+    pert = [i for i in items if needs(i, "perturbed_results")]
+    book = [i for i in items if needs(i, "book_build") and i not in pert]
+    rest = [i for i in items if i not in book and i not in pert]
+    items[:] = rest + book + pert
+    runs = [name for name, sel in (("book", book), ("perturbed", pert)) if sel]
+    if runs and not _REUSE:
+        _BACKGROUND.start(runs)
+
+
+def pytest_sessionfinish(session, exitstatus) -> None:
+    _BACKGROUND.stop()
+
+
 @pytest.fixture(scope="session")
 def book_build() -> Path:
     """Build the whole book once at the notebooks' CI setting; return the build directory.
 
     The build executes every notebook of ``_toc.yml`` with papermill (``mode="ci"``), writes
     their numbers/figures/ledger rows to ``_build/ci/_build/results`` and runs Sphinx with
-    ``-W -n --keep-going``.  Set ``RATTLE_REUSE_BOOK=1`` to reuse an existing CI build while
-    iterating on tests.
+    ``-W -n --keep-going`` (started in the background at collection, see :class:`_Background`).
+    Set ``RATTLE_REUSE_BOOK=1`` to reuse an existing CI build while iterating on tests.
     """
     build_dir = CI_ROOT / "_build"
-    if not (os.environ.get("RATTLE_REUSE_BOOK") and (build_dir / "html" / "index.html").exists()):
-        env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
-        proc = subprocess.run(
-            [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--root", str(CI_ROOT)],
-            cwd=REPO, env=env, capture_output=True, text=True,
-        )
-        if proc.returncode != 0:
-            pytest.fail(f"book build failed (rc={proc.returncode}):\n{proc.stdout[-5000:]}\n{proc.stderr[-5000:]}")
+    if not (_REUSE and (build_dir / "html" / "index.html").exists()):
+        _BACKGROUND.wait("book")
     return build_dir
-
-
-#: Seed of the suite's own perturbed regression run: not one of the baselines' seeds (1-7), so the run is
-#: an out-of-sample draw of the spread the statistical tolerances were derived from.
-SUITE_SEED = 1000
-PERTURBED_ROOT = REPO / "_build" / "ci-perturbed"
 
 
 @pytest.fixture(scope="session")
@@ -52,15 +128,8 @@ def perturbed_results() -> Path:
     regression must pass on it too.  ``RATTLE_REUSE_BOOK=1`` reuses an existing run.
     """
     out = PERTURBED_ROOT / "results"
-    if not (os.environ.get("RATTLE_REUSE_BOOK") and out.exists()):
-        env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
-        proc = subprocess.run(
-            [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--results-only", str(out),
-             "--perturb", "1e-12", "--seed", str(SUITE_SEED)],
-            cwd=REPO, env=env, capture_output=True, text=True,
-        )
-        if proc.returncode != 0:
-            pytest.fail(f"perturbed run failed (rc={proc.returncode}):\n{proc.stdout[-5000:]}\n{proc.stderr[-5000:]}")
+    if not (_REUSE and out.exists()):
+        _BACKGROUND.wait("perturbed")
     return out
 
 
