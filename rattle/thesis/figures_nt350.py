@@ -9,6 +9,9 @@ from collections.abc import Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 
+# default label of the excitation panel (the driving gear's acceleration on the line of action)
+EXCITATION_LABEL = r"$r_{b,1}\ddot\theta_1$ [m/s²]"
+
 
 def plot_traces(t: np.ndarray, traces: Mapping[str, np.ndarray], ylabel: str, title: str | None = None,
                 xlabel: str = "time [s]", ax=None, styles: Sequence[str] | None = None):
@@ -49,7 +52,7 @@ def plot_rows(t: np.ndarray, rows: Sequence[tuple[str, Mapping[str, np.ndarray]]
 
 
 def plot_rattle_panels(t: np.ndarray, q: np.ndarray, dq: np.ndarray, excitation: np.ndarray, force: np.ndarray,
-                       half_backlash: float, title: str, excitation_label: str = r"$r_{b,1}\ddot\theta_1$ [m/s²]"):
+                       half_backlash: float, title: str, excitation_label: str | None = None):
     """Four panels in the layout of Zhao (2002), Figs 4.11-4.18: q, dq/dt, excitation, contact force."""
     fig, axes = plt.subplots(2, 2, sharex=True, figsize=(8.0, 5.0), layout="constrained")
     ax = axes.ravel()
@@ -60,7 +63,7 @@ def plot_rattle_panels(t: np.ndarray, q: np.ndarray, dq: np.ndarray, excitation:
     ax[1].plot(t, dq, lw=0.7)
     ax[1].set_ylabel(r"relative velocity $\dot q$ [m/s]")
     ax[2].plot(t, excitation, lw=0.7)
-    ax[2].set_ylabel(excitation_label)
+    ax[2].set_ylabel(EXCITATION_LABEL if excitation_label is None else excitation_label)
     ax[3].plot(t, force, lw=0.7)
     ax[3].set_ylabel("contact force [N]")
     for a in ax:
