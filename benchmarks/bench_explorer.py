@@ -4,7 +4,8 @@ Each redraw is the fast path of :mod:`rattle.analysis.explorer`, the decoupled p
 (:mod:`rattle.simulation.decoupled`): the steady frequency response of the rigid speed-1 baseline at its
 cruise operating point (driving-gear and flywheel accelerations as pure sines), the exact piecewise
 solution of the pair-2 rattle SDOF for 2 + 6 excitation periods, E1 and the impact statistics over
-the last 6 periods, and the redraw of one reused three-panel Agg figure to PNG.  ``compute`` times
+the last 6 periods, and the redraw of one reused three-panel Agg figure to PNG (blitted: cached frames,
+redrawn curves; see :class:`rattle.viz.explorer.ExplorerView`).  ``compute`` times
 :func:`rattle.analysis.explorer.explore` alone, ``total`` adds the redraw.
 
 The settings are drawn uniformly over the slider ranges (:data:`rattle.analysis.explorer.SLIDERS`: drag

@@ -129,6 +129,24 @@ def test_view_reuses_its_lines(default, model):
     assert view.axes[0].get_lines()[0] is view.l_q
 
 
+def test_blitted_redraw_equals_a_full_draw(model):
+    """The cached-band composition is pixel for pixel the figure drawn from scratch, and reuses its frames."""
+    import io
+
+    from PIL import Image
+
+    view = ExplorerView()
+    results = [explore(model, n_periods=2, samples_per_period=1024, **kw) for kw in random_settings(12, seed=5)]
+    for res in results + results[:4]:  # the repeats must come from the cache
+        png = view.update(res)
+        composed = np.asarray(Image.open(io.BytesIO(png)))
+        drawn = view.frames_drawn
+        reference = np.asarray(Image.open(io.BytesIO(view._render_png(full=True))))
+        assert np.array_equal(composed, reference)
+        view.frames_drawn = drawn
+    assert view.frames_drawn < 3 * len(results)  # some bands were restored, not redrawn
+
+
 def test_random_settings_in_range():
     for s in random_settings(20, seed=3):
         for name, (_label, lo, hi, _step, unit) in SLIDERS.items():

@@ -14,6 +14,7 @@ of the scale.
 from __future__ import annotations
 
 import io
+import itertools
 import math
 import time
 from typing import Any
@@ -153,6 +154,14 @@ class ExplorerView:
             ax.grid(alpha=0.3)
         self.title = self.fig.suptitle("", fontsize=9)
         self._limits: dict[int, tuple[float, float]] = {}  # y-limits shown, kept while the data fits them
+        # Blitting: the figure is cut into one horizontal band per axes; each band's frame (axes, ticks,
+        # labels, grid, legend) is drawn once per set of that axes' limits and cached.  A redraw restores the
+        # bands and draws only the curves and the title on top.
+        self._moving = (self.l_q, self.l_f, self.l_a, self.l_d)
+        for artist in (*self._moving, self.title):
+            artist.set_animated(True)
+        self._frames: list[dict[tuple[float, ...], Any]] = [{} for _ in self.axes]
+        self.frames_drawn = 0  # bands drawn from scratch so far (the rest were restored from the cache)
 
     def update(self, res: ExplorerResult) -> bytes:
         """Redraw for ``res`` (lines updated in place) and return the PNG bytes."""
@@ -176,9 +185,59 @@ class ExplorerView:
             f"({res.n_drive} drive, {res.n_coast} coast)   mode: {res.mode}   max|f| = {res.max_force:.0f} N\n"
             f"τd = {p['drag_torque']:.3f} N·m, b = {p['backlash'] * 1e6:.0f} µm, τa = {p['amplitude']:.0f} N·m, "
             f"ω = {p['frequency']:.0f} rad/s, ζ = {p['damping_ratio']:.3f}{warn}")
-        buf = io.BytesIO()
-        self.canvas.print_png(buf)
-        return buf.getvalue()
+        return self._render_png()
+
+    #: Frames kept per band (oldest dropped first).
+    MAX_FRAMES = 24
+
+    def _band_boxes(self) -> list[Any]:
+        """Display-space box of each axes' band: full width, cut halfway through the gaps between axes."""
+        from matplotlib.transforms import Bbox
+
+        w, h = self.canvas.get_width_height()
+        pos = [ax.get_position() for ax in self.axes]
+        edges = [1.0] + [0.5 * (upper.y0 + lower.y1) for upper, lower in itertools.pairwise(pos)] + [0.0]
+        rows = [round((1.0 - e) * h) for e in edges]  # buffer rows, top down
+        return [Bbox.from_extents(0, h - rows[i + 1], w, h - rows[i]) for i in range(len(self.axes))]
+
+    def _render_png(self, *, full: bool = False) -> bytes:
+        """Compose the cached band frames (a band is redrawn only for limits not seen before), the curves and
+        the title; PNG bytes.  ``full`` draws the whole figure from scratch (the reference the composition
+        must equal)."""
+        from PIL import Image
+
+        renderer = self.canvas.get_renderer()
+        if full or not any(self._frames):
+            self.canvas.draw()  # animated artists are left out of a full draw
+            self.frames_drawn += len(self.axes)
+            for ax, box, cache in zip(self.axes, self._band_boxes(), self._frames, strict=True):
+                cache[self._frame_key(ax)] = self.canvas.copy_from_bbox(box)
+        else:
+            buf = np.asarray(self.canvas.buffer_rgba())
+            h = buf.shape[0]
+            face = (255 * np.array(self.fig.get_facecolor())).astype(np.uint8)
+            for ax, box, cache in zip(self.axes, self._band_boxes(), self._frames, strict=True):
+                key = self._frame_key(ax)
+                if key in cache:
+                    self.canvas.restore_region(cache[key])
+                    continue
+                buf[h - round(box.y1):h - round(box.y0)] = face
+                ax.draw(renderer)
+                self.frames_drawn += 1
+                if len(cache) >= self.MAX_FRAMES:
+                    cache.pop(next(iter(cache)))
+                cache[key] = self.canvas.copy_from_bbox(box)
+        for line, ax in zip(self._moving, (*self.axes, self.axes[2]), strict=True):
+            ax.draw_artist(line)
+        self.fig.draw_artist(self.title)
+        out = io.BytesIO()
+        Image.frombuffer("RGBA", self.canvas.get_width_height(), self.canvas.buffer_rgba(), "raw", "RGBA", 0, 1
+                         ).save(out, format="png", compress_level=1)
+        return out.getvalue()
+
+    @staticmethod
+    def _frame_key(ax: Any) -> tuple[float, ...]:
+        return (*ax.get_xlim(), *ax.get_ylim())
 
 
 def explorer_widget(model: ExplorerModel | None = None, **explore_kwargs: Any) -> Any:
