@@ -196,26 +196,30 @@ def test_rigid_and_flexible_baselines_are_close_at_speed_1(tr, rigid):
     """Zhao (2002) Figs 4.1/4.2: rigid (3 DOF) and flexible (29 DOF, 3 modes) responses fairly close.
 
     Tolerance: the driving-gear speed fluctuation and acceleration RMS of every unladen pair, in steady
-    state (last two excitation periods of 3 s), agree within 12 %.  Measured: the flexible shafts lower
-    both by about 9 % (the output-shaft segment twists against the vehicle inertia).  The 3-mode
-    reduction itself is checked against the unreduced 29-DOF model within 1 %.
+    state (last two excitation periods of 3 s), agree within 12 %.  The 3-mode reduction itself is checked
+    against the unreduced 29-DOF model within 1 % (speed) and 2 % (acceleration) over the third excitation
+    period from the same start; measured: 6e-7.  (The unreduced model is stiff: 3 s of it take ~5 min, and
+    started from the reduced model's state it first rings at its high modes, so the check runs both from
+    the common start.)
     """
     te = np.linspace(0.0, 3.0, 6001)
     sr = simulate_baseline(rigid, (0.0, 3.0), t_eval=te)
     flex3 = build_baseline(tr, 1, shafts="flexible", n_modes=3)
     sf = simulate_baseline(flex3, (0.0, 3.0), t_eval=te)
+    t_red = 3 * 2 * math.pi / OMEGA_EXC  # three excitation periods
+    te_red = te[te <= t_red]
     flex_all = build_baseline(tr, 1, shafts="flexible", n_modes=None)
-    sa = simulate_baseline(flex_all, (2.5, 3.0), t_eval=te[te >= 2.5],
-                           y0=np.concatenate([sf.y[te == 2.5][0]]))
+    sa = simulate_baseline(flex_all, (0.0, t_red), t_eval=te_red)
+    s3 = simulate_baseline(flex3, (0.0, t_red), t_eval=te_red)
     for pair in (2, 3, 4, 5):
         pp_r, rms_r = _steady(sr, rigid, pair)
         pp_f, rms_f = _steady(sf, flex3, pair)
         pp_a, rms_a = _steady(sa, flex_all, pair, periods=1.0)
-        pp_f1, rms_f1 = _steady(sf, flex3, pair, periods=1.0)
+        pp_3, rms_3 = _steady(s3, flex3, pair, periods=1.0)
         assert pp_f == pytest.approx(pp_r, rel=0.12)
         assert rms_f == pytest.approx(rms_r, rel=0.12)
-        assert pp_a == pytest.approx(pp_f1, rel=0.01)
-        assert rms_a == pytest.approx(rms_f1, rel=0.02)
+        assert pp_a == pytest.approx(pp_3, rel=0.01)
+        assert rms_a == pytest.approx(rms_3, rel=0.02)
 
 
 def test_constant_and_time_varying_mesh_baselines_nearly_identical(tr, rigid):

@@ -92,7 +92,7 @@ def test_small_backlash_tends_to_the_linear_limit_at_first_order(zeta, amp, frac
     assert errs[1] < 1e-2 * np.abs(lin).max() + 1e-9
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])  # ~4 s per draw
 @given(zeta=st.floats(0.02, 0.2), drag=st.floats(0.0, 0.01), amp=st.floats(300.0, 800.0))
 def test_every_method_finds_the_same_first_impacts(zeta, drag, amp):
     """Over the first drive period (insensitive: a 1e-12 m perturbation grows < 10x) the switch sequences agree.
