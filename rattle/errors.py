@@ -41,6 +41,9 @@ class ParameterError(RattleError, ValueError):
         self.allowed = allowed
         super().__init__(f"parameter {name!r} = {value!r} is invalid; allowed: {allowed}")
 
+    def __reduce__(self) -> tuple[Any, ...]:  # picklable: raised in a worker process, re-raised here
+        return (type(self), (self.name, self.value, self.allowed))
+
 
 class SolverError(RattleError, RuntimeError):
     """A numerical method failed; ``diagnostics`` holds what it knew.
@@ -56,4 +59,7 @@ class SolverError(RattleError, RuntimeError):
     def __init__(self, message: str, diagnostics: dict[str, Any] | None = None):
         self.diagnostics = dict(diagnostics or {})
         super().__init__(message)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (str(self), self.diagnostics))
 

@@ -156,6 +156,17 @@ def execute_notebook(name: str, mode: str, results: Path, stage: Path | None, ti
     return elapsed
 
 
+#: Notebooks started first, longest first (measured in the book's setting), so that the longest one does not
+#: start late and hold up the build; the others follow in the order of the table of contents.
+LONGEST_FIRST = ("notebooks/ch2_decoupling", "notebooks/periodic_rattle", "notebooks/ch4_nt350")
+
+
+def execution_order(names: list[str]) -> list[str]:
+    """``names`` with :data:`LONGEST_FIRST` in front (stable otherwise)."""
+    rank = {n: i for i, n in enumerate(LONGEST_FIRST)}
+    return sorted(names, key=lambda n: rank.get(n, len(rank)))
+
+
 def execute_notebooks(names: list[str], mode: str, results: Path, stage: Path | None, jobs: int = 1,
                       extra_env: dict[str, str] | None = None, quiet: bool = False) -> dict[str, float]:
     """Execute notebooks, each in its own child process (``jobs`` at a time); return wall times [s].
@@ -165,7 +176,7 @@ def execute_notebooks(names: list[str], mode: str, results: Path, stage: Path | 
     ``SystemExit`` with the child's output.
     """
     env = kernel_env(extra_env)
-    pending = list(names)
+    pending = execution_order(list(names))
     running: dict[str, tuple[subprocess.Popen, Path, float]] = {}
     timings: dict[str, float] = {}
     failures = []
