@@ -25,9 +25,58 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from rattle._docs import DocFiller
 from rattle._validate import check_nonnegative, check_positive
 from rattle.conventions import COAST, DRIVE, FREE
 from rattle.errors import ParameterError
+
+#: The parameter all the methods of the law share.
+_fill = DocFiller(q="""
+    q : float or array_like
+        Relative displacement [m].
+""")
+
+
+def flank_region(q: float, b: float) -> int | None:
+    """Region of a scalar displacement ``q`` [m] off the flanks, for a half backlash ``b`` [m].
+
+    +1 drive side (``q > b``), -1 coast side (``q < -b``), 0 free (``|q| < b``, and NaN); None on a
+    flank, ``q = ±b``, where the motion decides (:func:`state_region`).
+
+    Examples
+    --------
+    >>> [flank_region(q, 1.0) for q in (2.0, 0.5, -2.0, -1.0)]
+    [1, 0, -1, None]
+    """
+    if q > b:
+        return DRIVE
+    if q < -b:
+        return COAST
+    if q == b or q == -b:
+        return None
+    return FREE
+
+
+def state_region(q: float, v: float, b: float) -> int | None:
+    """Region of a scalar state ``(q [m], v [m/s])`` for a half backlash ``b > 0`` [m].
+
+    As :func:`flank_region`; on a flank ``q = side·b`` the velocity decides: ``side`` when it points into
+    contact (``side·v > 0``), 0 when it points into the gap, None when ``v = 0`` (the caller decides,
+    e.g. by the acceleration: ``state_region(q, a, b)``).
+
+    Examples
+    --------
+    >>> [state_region(1.0, v, 1.0) for v in (1.0, -1.0, 0.0)]
+    [1, 0, None]
+    """
+    region = flank_region(q, b)
+    if region is not None:
+        return region
+    side = DRIVE if q > 0.0 else COAST
+    w = side * v
+    if w > 0.0:
+        return side
+    return FREE if w < 0.0 else None
 
 
 @dataclass(frozen=True)
@@ -66,13 +115,13 @@ class BacklashContact:
         object.__setattr__(self, "half_backlash", check_nonnegative("half_backlash", self.half_backlash, "m"))
 
     # ------------------------------------------------------------------ regions
+    @_fill
     def region(self, q: ArrayLike) -> np.ndarray | int:
         """Contact region of each displacement.
 
         Parameters
         ----------
-        q : float or array_like
-            Relative displacement [m].
+        %(q)s
 
         Returns
         -------
@@ -93,13 +142,13 @@ class BacklashContact:
         return ka
 
     # -------------------------------------------------------------------- force
+    @_fill
     def force(self, q: ArrayLike, qdot: ArrayLike, k: ArrayLike | None = None) -> np.ndarray | float:
         """Contact force ``f_n`` of eq 2.11 [N].
 
         Parameters
         ----------
-        q : float or array_like
-            Relative displacement [m].
+        %(q)s
         qdot : float or array_like
             Relative velocity [m/s].
         k : float or array_like, optional
@@ -120,13 +169,13 @@ class BacklashContact:
         )
         return float(f) if f.ndim == 0 else f
 
+    @_fill
     def dforce_dq(self, q: ArrayLike, k: ArrayLike | None = None) -> np.ndarray | float:
         """Partial derivative ``∂f_n/∂q`` [N/m] (``k`` in contact, 0 in free flight).
 
         Parameters
         ----------
-        q : float or array_like
-            Relative displacement [m].
+        %(q)s
         k : float or array_like, optional
             Instantaneous mesh stiffness [N/m]; defaults to :attr:`stiffness`.
 
@@ -140,13 +189,13 @@ class BacklashContact:
         d = np.where(np.abs(qa) > self.half_backlash, ka, 0.0) * np.ones_like(qa)
         return float(d) if d.ndim == 0 else d
 
+    @_fill
     def dforce_dqdot(self, q: ArrayLike) -> np.ndarray | float:
         """Partial derivative ``∂f_n/∂q'`` [N·s/m] (``c`` in contact, 0 in free flight).
 
         Parameters
         ----------
-        q : float or array_like
-            Relative displacement [m].
+        %(q)s
 
         Returns
         -------

@@ -236,18 +236,12 @@ def simulate_full(
 
     Parameters
     ----------
-    transmission : Transmission
-        Validated description.
-    speed : int
-        Engaged speed.
-    pairs : tuple of int, optional
-        Unladen pairs with their own DOF (default all).
+    transmission, speed, pairs, shafts, n_modes, mesh
+        The model, as in :func:`build_full` (``pairs``: the unladen pairs with their own DOF, default all).
     t_span : (float, float)
         [s].
     t_eval : array_like, optional
         Output times [s].
-    shafts, n_modes, mesh
-        As in :func:`build_full`.
     **kwargs
         Passed to :func:`simulate_full_model` (``method``, ``rtol``, ``atol``, ``max_step``, ``initial``,
         ``q0``, ``y0``, ``max_events``).

@@ -99,6 +99,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rattle._validate import check_choice, check_t_eval
+from rattle.components.contact import flank_region
 from rattle.components.drives import HarmonicDrive, PiecewiseLinearDrive
 from rattle.conventions import COAST, DRIVE, FREE
 from rattle.errors import ParameterError, SolverError
@@ -514,13 +515,8 @@ def solve_exact(
 
     # initial region
     start: int | None = None
-    if q0 > b:
-        region = DRIVE
-    elif q0 < -b:
-        region = COAST
-    elif abs(q0) < b:
-        region = FREE
-    else:
+    region = flank_region(q0, b)
+    if region is None:  # on a flank
         if b > 0.0:
             side = DRIVE if q0 > 0 else COAST
         else:

@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rattle._validate import check_choice, check_positive, check_range, check_t_eval
+from rattle.components.contact import flank_region
 from rattle.components.drives import as_drive
 from rattle.conventions import COAST, DRIVE, FREE
 from rattle.errors import ParameterError
@@ -202,7 +203,8 @@ def solve_ode(
     Raises
     ------
     ParameterError
-        Bad input.
+        Not a RattleProblem, or a bad ``method``, ``t_eval``, tolerance, step cap, switch limit or
+        stiffness (a time-varying ``k(t)`` must be finite and > 0 on ``t_span``).
     SolverError
         SciPy reported failure, or the restart loop stopped making progress.
     """
@@ -264,15 +266,9 @@ def solve_ode(
 
     # initial region, and the flank the state starts on (if any)
     start = None
-    if b == 0.0:  # the linear limit: the law k q + c q' acts at every q, nothing to switch (as the full model)
-        region = DRIVE
-    elif q0 > b:
-        region = DRIVE
-    elif q0 < -b:
-        region = COAST
-    elif abs(q0) < b:
-        region = FREE
-    else:  # on a boundary
+    # b = 0, the linear limit: the law k q + c q' acts at every q, nothing to switch (as the full model)
+    region = DRIVE if b == 0.0 else flank_region(q0, b)
+    if region is None:  # on a boundary
         side = DRIVE if q0 > 0 or (q0 == 0 and (v0 > 0 or (v0 == 0 and u(t0) >= 0))) else COAST
         q0 = side * b
         region = classify_boundary(side, v0, t0)
@@ -344,10 +340,8 @@ def solve_pair_ode(
 
     Raises
     ------
-    ParameterError
-        Bad input.
-    SolverError
-        SciPy reported failure, or the restart loop stopped making progress.
+    ParameterError, SolverError
+        As :func:`solve_ode` (and ``pair`` not a RattlePair, or ``locate_switches`` not True).
     """
     if not isinstance(pair, RattlePair):
         raise ParameterError("pair", pair, "a RattlePair")

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rattle.components.contact import state_region
 from rattle.errors import SolverError
 from rattle.perturb import perturb_state
 from rattle.solution import ContactEvent
@@ -37,17 +38,11 @@ def initial_region(problem: PWLProblem, x: float, v: float, t: float = 0.0) -> i
     b = problem.half_backlash
     if b == 0.0:
         return 1
-    if x > b:
-        return 1
-    if x < -b:
-        return -1
-    if x == b:
-        d = v if v != 0.0 else float(problem.acceleration(t, x, v, 1))
-        return 1 if d > 0.0 else 0
-    if x == -b:
-        d = v if v != 0.0 else float(problem.acceleration(t, x, v, -1))
-        return -1 if d < 0.0 else 0
-    return 0
+    region = state_region(x, v, b)
+    if region is None and v == 0.0:  # at rest on a flank: the acceleration decides
+        side = 1 if x > 0.0 else -1
+        region = state_region(x, float(problem.acceleration(t, x, v, side)), b)
+    return 0 if region is None else region
 
 
 @dataclass

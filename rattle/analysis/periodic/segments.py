@@ -19,6 +19,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -85,23 +86,10 @@ def regions(p: PWLProblem) -> dict[int, _Region]:
     return out
 
 
-def _particular(R: _Region, t: float, tau: float) -> tuple[float, float]:
-    c, s = math.cos(R.w * t), math.sin(R.w * t)
-    x = R.hr * c - R.hi * s
-    v = -R.w * (R.hr * s + R.hi * c)
-    if R.poly == 0:
-        x += R.P
-    elif R.poly == 1:
-        x += R.P * tau
-        v += R.P
-    else:
-        x += R.P * tau * tau
-        v += 2.0 * R.P * tau
-    return x, v
-
-
-def _particular_arr(R: _Region, t: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    c, s = np.cos(R.w * t), np.sin(R.w * t)
+def _particular(R: _Region, t: Any, tau: Any, xp: Any = math) -> tuple[Any, Any]:
+    """Particular solution ``(x_p, x_p')`` at ``t`` (``tau`` into the segment); ``xp``: ``math`` for
+    floats, ``numpy`` for arrays."""
+    c, s = xp.cos(R.w * t), xp.sin(R.w * t)
     x = R.hr * c - R.hi * s
     v = -R.w * (R.hr * s + R.hi * c)
     if R.poly == 0:
@@ -115,28 +103,20 @@ def _particular_arr(R: _Region, t: np.ndarray, tau: np.ndarray) -> tuple[np.ndar
     return x, v
 
 
-def _ecs(R: _Region, tau: float) -> tuple[float, float]:
-    """``(e^{sτ} c(τ), e^{sτ} sn(τ))`` with ``c = cosh qτ`` and ``sn = sinh(qτ)/q`` (or their trig/limit forms)."""
+def _ecs(R: _Region, tau: Any, xp: Any = math) -> tuple[Any, Any]:
+    """``(e^{sτ} c(τ), e^{sτ} sn(τ))`` with ``c = cosh qτ`` and ``sn = sinh(qτ)/q`` (or their trig/limit forms);
+    ``xp``: ``math`` for a float ``tau``, ``numpy`` for an array."""
     if R.kind == -1:
-        e = math.exp(R.s * tau)
-        return e * math.cos(R.q * tau), e * math.sin(R.q * tau) / R.q
+        e = xp.exp(R.s * tau)
+        return e * xp.cos(R.q * tau), e * xp.sin(R.q * tau) / R.q
     if R.kind == 0:
-        e = math.exp(R.s * tau)
+        e = xp.exp(R.s * tau)
         return e, e * tau
-    ep, em = math.exp((R.s + R.q) * tau), math.exp((R.s - R.q) * tau)
-    esn = (ep - em) / (2.0 * R.q) if R.q * tau > 0.5 else math.exp(R.s * tau) * math.sinh(R.q * tau) / R.q
-    return 0.5 * (ep + em), esn
-
-
-def _ecs_arr(R: _Region, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    if R.kind == -1:
-        e = np.exp(R.s * tau)
-        return e * np.cos(R.q * tau), e * np.sin(R.q * tau) / R.q
-    if R.kind == 0:
-        e = np.exp(R.s * tau)
-        return e, e * tau
-    ep, em = np.exp((R.s + R.q) * tau), np.exp((R.s - R.q) * tau)
-    esn = np.where(R.q * tau > 0.5, (ep - em) / (2.0 * R.q), np.exp(R.s * tau) * np.sinh(R.q * tau) / R.q)
+    ep, em = xp.exp((R.s + R.q) * tau), xp.exp((R.s - R.q) * tau)
+    if xp is math:
+        esn = (ep - em) / (2.0 * R.q) if R.q * tau > 0.5 else math.exp(R.s * tau) * math.sinh(R.q * tau) / R.q
+    else:
+        esn = np.where(R.q * tau > 0.5, (ep - em) / (2.0 * R.q), np.exp(R.s * tau) * np.sinh(R.q * tau) / R.q)
     return 0.5 * (ep + em), esn
 
 
@@ -172,8 +152,8 @@ class Segment:
 
     def at_arr(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         R = self.R
-        ec, esn = _ecs_arr(R, tau)
-        px, pv = _particular_arr(R, self.ta + tau, tau)
+        ec, esn = _ecs(R, tau, np)
+        px, pv = _particular(R, self.ta + tau, tau, np)
         return (ec * self.y0 + esn * (self.y1 - R.s * self.y0) + px,
                 ec * self.y1 + esn * (R.s * self.y1 - R.k_m * self.y0) + pv)
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from rattle._validate import check_nonnegative, check_positive
-from rattle.components.contact import BacklashContact
+from rattle.components.contact import BacklashContact, state_region
 from rattle.errors import ParameterError
 
 #: The formulations — the thesis form made consistent (primal/HLVA + reaction momentum), and cG(k).
@@ -245,18 +245,10 @@ class Problem:
         """Contact region of a state; on the boundary the velocity decides."""
         if not self.backlash:
             return 0
-        b = self.b
-        if b == 0.0:
+        if self.b == 0.0:
             return 1
-        if q > b:
-            return 1
-        if q < -b:
-            return -1
-        if q == b and v > 0.0:
-            return 1
-        if q == -b and v < 0.0:
-            return -1
-        return 0
+        region = state_region(q, v, self.b)
+        return 0 if region is None else region
 
     def breakpoints(self, t0: float, t1: float) -> np.ndarray:
         if self.bp is None:
