@@ -40,7 +40,15 @@ except Exception:  # numba missing or unusable: the same functions, interpreted
         return lambda f: f
 
 
+from rattle.solvers.exact_model import UNDECIDED
+from rattle.solvers.exact_model import entry_state as py_entry_state
+from rattle.solvers.exact_model import switch_region as py_switch_region
+
 _EPS = float(np.finfo(float).eps)
+
+#: The switch rules of :mod:`rattle.solvers.exact_model`, compiled for the loop.
+switch_region = njit(cache=True)(py_switch_region)
+entry_state = njit(cache=True)(py_entry_state)
 
 
 N_STATE = 22
@@ -148,6 +156,27 @@ def _certify_free(ta, ha, tb, hb, b2, m4, q_b, v, ha_c, a_c, wc, wim, wre, wre_w
 
 
 @njit(cache=True)
+def _push_segment(segs, n: int, t: float, r: float, c0: float, c1: float, c2: float, c3: float) -> int:
+    """Store the segment ``(t, region, c0, c1, c2, c3)`` in row ``n`` of ``segs``; the next row."""
+    segs[n, 0], segs[n, 1], segs[n, 2] = t, r, c0
+    segs[n, 3], segs[n, 4], segs[n, 5] = c1, c2, c3
+    return n + 1
+
+
+@njit(cache=True)
+def _gaps(q: float, b: float, start: int) -> tuple[float, float]:
+    """Clearances ``(b - q, q + b)`` [m] to the upper and lower flank; the flank the state starts on
+    (``start`` 0 upper, 1 lower, -1 none) counts as 0."""
+    cu, cl = b - q, q + b
+    if start != -1:
+        if start == 0:
+            cu = 0.0
+        else:
+            cl = 0.0
+    return cu, cl
+
+
+@njit(cache=True)
 def wall_times(v: float, acc: float, cu: float, cl: float) -> tuple[float, float]:
     """Times [s] at which free flight from velocity ``v`` [m/s] under the constant acceleration ``acc``
     [m/s²] first covers the distances ``cu`` up and ``cl`` down [m] (both >= 0) to the walls; ``inf``
@@ -224,12 +253,7 @@ def loop_fast(par, st, segs, ev):
                 tau, qq, vv = 0.0, q, v
                 acc, jerk = a_c + w2 * wim, w3 * wre
                 hs = 2
-                cu, cl = b - q, q + b
-                if start != -1:
-                    if start == 0:
-                        cu = 0.0
-                    else:
-                        cl = 0.0
+                cu, cl = _gaps(q, b, start)
                 stu, stl = wall_times(v, acc, cu, cl)
                 if stu <= stl:
                     s, s_o, sg, qb, c_, g0 = stu, stl, -1.0, b, cu, cl
@@ -355,12 +379,7 @@ def loop_fast(par, st, segs, ev):
                         tau, vv = 0.0, v
                         acc, jerk = a_c + w2 * wim, w3 * wre
                 for _ in range(n_iter if hs == 2 else 0):
-                    cu, cl = b - qq, qq + b
-                    if tau == 0.0 and start != -1:
-                        if start == 0:
-                            cu = 0.0
-                        else:
-                            cl = 0.0
+                    cu, cl = _gaps(qq, b, start if tau == 0.0 else -1)
                     stu, stl = wall_times(vv, acc, cu, cl)
                     if stu <= stl:
                         idx, c_, b_, a_, j_, s_t, cf = 0, cu, -vv, -acc, -jerk, stu, cl
@@ -510,56 +529,38 @@ def loop_fast(par, st, segs, ev):
         elif mode == 2:  # contact march result from Python
             side = region
             mode = 20
-        if mode == 10:
-            segs[n_seg, 0], segs[n_seg, 1], segs[n_seg, 2] = t, 0.0, q
-            segs[n_seg, 3], segs[n_seg, 4], segs[n_seg, 5] = v, a_c, 0.0
-            n_seg += 1
-            if hs == 0:
+        if mode == 10 or mode == 20:
+            into = mode == 10  # a free flight ends in contact, a contact ends in free flight
+            if into:  # free flight up to the flank hs = ±1, or to the end of the span (hs = 0)
+                n_seg = _push_segment(segs, n_seg, t, 0.0, q, v, a_c, 0.0)
+                done = hs == 0
+            else:  # contact on `side` until it is left (hit = 1), or to the end of the span (hit = 0)
+                n_seg = _push_segment(segs, n_seg, t, side + 0.0, c0, c1, c2, c3)
+                done = hit == 0
+            if done:
                 st[7] = n_seg
                 st[6] = n_ev
                 return 0
             t_sw = t + tau
-            if hs * vv > 0.0 and tau > tiny_span:
-                ev[n_ev, 0], ev[n_ev, 1], ev[n_ev, 2], ev[n_ev, 3] = t_sw, hs, 1.0, vv
+            if into:
+                side, v_e = hs, vv
+            # a clear switch (the velocity leaves the segment's region, not a grazing): no rule needed
+            if (side * v_e > 0.0 if into else (side * v_e < 0.0 and b > 0.0)) and tau > tiny_span:
+                ev[n_ev, 0], ev[n_ev, 1], ev[n_ev, 2], ev[n_ev, 3] = t_sw, side, 1.0 if into else 0.0, v_e
                 n_ev += 1
                 if n_ev > max_switches:
                     st[20] = t_sw
                     return 4
-                stuck, region, start = 0, hs, 0
-                t, q, v = t_sw, hs * b, vv
-                mode = 0
-                continue
-            side, v_e = hs, vv
-            mode = 30
-        elif mode == 20:
-            segs[n_seg, 0], segs[n_seg, 1], segs[n_seg, 2] = t, side + 0.0, c0
-            segs[n_seg, 3], segs[n_seg, 4], segs[n_seg, 5] = c1, c2, c3
-            n_seg += 1
-            if hit == 0:
-                st[7] = n_seg
-                st[6] = n_ev
-                return 0
-            t_sw = t + tau
-            if side * v_e < 0.0 and b > 0.0 and tau > tiny_span:
-                ev[n_ev, 0], ev[n_ev, 1], ev[n_ev, 2], ev[n_ev, 3] = t_sw, side, 0.0, v_e
-                n_ev += 1
-                if n_ev > max_switches:
-                    st[20] = t_sw
-                    return 4
-                stuck, region, start = 0, 0, (0 if side == 1 else 1)
+                stuck, region, start = 0, (side if into else 0), (0 if into or side == 1 else 1)
                 t, q, v = t_sw, side * b, v_e
                 mode = 0
                 continue
             mode = 30
         # ===================================================== switch at t + tau on `side`
         t_sw = t + tau
-        wv = side * v_e
         if mode == 30:
-            if wv > 0.0:
-                new = side
-            elif wv < 0.0:
-                new = 0 if b > 0.0 else -side
-            else:  # the drive decides: Python
+            new = switch_region(side, side * v_e, b)
+            if new == UNDECIDED:  # the drive decides: Python
                 st[0], st[1], st[2], st[3], st[4] = t, region, start, q, v
                 st[5], st[6], st[7], st[8] = stuck, n_ev, n_seg, 3
                 st[9], st[18], st[19] = tau, side, v_e
@@ -594,14 +595,7 @@ def loop_fast(par, st, segs, ev):
         if n_ev > max_switches:
             st[20] = t_sw
             return 4
-        if new == 0:
-            if wv > 0.0:
-                v_e = 0.0
-            start = 0 if side == 1 else 1
-        else:
-            if new * v_e < 0.0:
-                v_e = 0.0
-            start = 0
+        v_e, start = entry_state(new, side, v_e)
         region = new
         t, q, v = t_sw, side * b, v_e
         mode = 0

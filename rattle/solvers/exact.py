@@ -106,7 +106,14 @@ from rattle.errors import ParameterError, SolverError
 from rattle.models.pair import RattlePair, RattleProblem
 from rattle.perturb import perturb_state
 from rattle.solution import Solution
-from rattle.solvers.exact_model import ExactModel, build_exact_model, exact_solution
+from rattle.solvers.exact_model import (
+    UNDECIDED,
+    ExactModel,
+    build_exact_model,
+    entry_state,
+    exact_solution,
+    switch_region,
+)
 
 #: Drive types the exact solver understands.
 EXACT_DRIVES = (HarmonicDrive, PiecewiseLinearDrive)
@@ -575,12 +582,8 @@ def solve_exact(
             t, q, v, start = tb, q_e, v_e, None
             continue
         t_sw = t + tau
-        w = side * v_e
-        if w > 0.0:
-            new = side
-        elif w < 0.0:
-            new = 0 if b > 0.0 else -side
-        else:
+        new = switch_region(side, side * v_e, b)
+        if new == UNDECIDED:
             new = entered_from(side, v_e, t_sw)
         if region == 0:
             if new != 0:
@@ -613,14 +616,7 @@ def solve_exact(
             if len(ev_raw) > max_switches:
                 raise SolverError(f"more than max_switches = {max_switches} contact switches", {"t": t_sw})
         # inward velocity of the new region must not be negative (round-off at grazing)
-        if new == 0:
-            if side * v_e > 0.0:
-                v_e = 0.0
-            start = 0 if side == 1 else 1
-        else:
-            if new * v_e < 0.0:
-                v_e = 0.0
-            start = 0
+        v_e, start = entry_state(new, side, v_e)
         region = new
         t, q, v = t_sw, side * b, v_e
 

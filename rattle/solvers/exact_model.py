@@ -87,6 +87,40 @@ def build_exact_model(pair: RattlePair, drive: HarmonicDrive | PiecewiseLinearDr
 
 
 
+# ------------------------------------------------------------------------------------ switch rules
+#: :func:`switch_region` when the normal velocity is zero: the drive decides (the caller's rule).
+UNDECIDED = 2
+
+
+def switch_region(side: int, w: float, b: float) -> int:
+    """Region entered at a switch on the flank ``q = side·b`` with normal velocity ``w = side·q'`` [m/s].
+
+    ``side`` (into contact) for ``w > 0``; for ``w < 0`` free flight, or the other flank when ``b = 0``;
+    :data:`UNDECIDED` for ``w = 0``.  The rule of both switch loops of :mod:`rattle.solvers.exact` (plain
+    Python, and compiled in ``rattle.solvers._exact_kernel``).
+    """
+    if w > 0.0:
+        return side
+    if w < 0.0:
+        return FREE if b > 0.0 else -side
+    return UNDECIDED
+
+
+def entry_state(new: int, side: int, v: float) -> tuple[float, int]:
+    """Velocity [m/s] and start flank of the segment that begins at a switch on ``side`` into ``new``.
+
+    A velocity that points out of the new region (round-off at grazing) becomes 0; the start flank is the
+    boundary the free flight leaves (0 upper, 1 lower), 0 in contact.
+    """
+    if new == FREE:
+        if side * v > 0.0:
+            v = 0.0
+        return v, (0 if side == 1 else 1)
+    if new * v < 0.0:
+        v = 0.0
+    return v, 0
+
+
 def _event_maker() -> Callable[[list[tuple[float, int, bool, float]]], list[ContactEvent]]:
     """Build :class:`~rattle.solution.ContactEvent` objects from ``(t, side, entered, velocity)`` tuples.
 
