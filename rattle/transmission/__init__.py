@@ -5,6 +5,7 @@ excitation, damping, mesh, the per-speed roles) and :class:`Transmission`; ``loa
 file or dict (every key checked, unknown keys refused); ``mesh_of`` builds a pair's mesh stiffness.
 """
 
+from rattle.transmission import spec
 from rattle.transmission.load import (
     apply_configuration,
     default_transmission_path,
@@ -13,49 +14,13 @@ from rattle.transmission.load import (
     transmission_from_dict,
 )
 from rattle.transmission.mesh_of import pair_mesh_stiffness
-from rattle.transmission.spec import (
-    CENTRE_DISTANCE_RTOL,
-    INITIAL_STATES,
-    SHAFTS,
-    ClutchSpec,
-    DampingSpec,
-    DrivelineSpec,
-    ExcitationSpec,
-    GearPair,
-    MeshRole,
-    MeshSpec,
-    PairGeometry,
-    Segment,
-    ShaftSpec,
-    SpeedConfig,
-    Station,
-    Synchronizer,
-    Transmission,
-    pair_geometry,
-)
+from rattle.transmission.spec import *  # noqa: F403  (its __all__: the dataclasses, constants, pair_geometry)
 
 __all__ = [
-    "CENTRE_DISTANCE_RTOL",
-    "INITIAL_STATES",
-    "SHAFTS",
-    "ClutchSpec",
-    "DampingSpec",
-    "DrivelineSpec",
-    "ExcitationSpec",
-    "GearPair",
-    "MeshRole",
-    "MeshSpec",
-    "PairGeometry",
-    "Segment",
-    "ShaftSpec",
-    "SpeedConfig",
-    "Station",
-    "Synchronizer",
-    "Transmission",
+    *spec.__all__,
     "apply_configuration",
     "default_transmission_path",
     "load_transmission",
-    "pair_geometry",
     "pair_mesh_stiffness",
     "read_transmission_dict",
     "transmission_from_dict",

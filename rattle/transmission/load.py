@@ -162,7 +162,7 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>",
     eng.done()
 
     cl = root.table("clutch")
-    clutch = ClutchSpec(
+    values = dict(
         hub_inertia=cl.real("hub_inertia", "kg·m²", lo=0.0, lo_open=True),
         k1=cl.real("k1", "N·m/rad", lo=0.0, lo_open=True),
         k2=cl.real("k2", "N·m/rad", lo=0.0, lo_open=True),
@@ -172,9 +172,10 @@ def transmission_from_dict(data: Mapping[str, Any], source: str = "<dict>",
         beta2=cl.real("beta2_deg", "deg", lo=-45.0, hi=0.0, hi_open=True) * DEG,
         beta3=cl.real("beta3_deg", "deg", lo=-90.0, hi=0.0, hi_open=True) * DEG,
     )
-    if not clutch.beta3 < clutch.beta2:
+    if not values["beta3"] < values["beta2"]:  # before ClutchSpec checks it: name the file's key
         raise ParameterError(cl.name("beta3_deg"), cl.data["beta3_deg"],
                              f"< clutch.beta2_deg = {cl.data['beta2_deg']} deg")
+    clutch = ClutchSpec(**values)
     cl.done()
 
     gb = root.table("gearbox")

@@ -40,12 +40,34 @@ what is allowed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from rattle._validate import check_int
+from rattle.components.clutch import ClutchDamper
 from rattle.errors import ParameterError
 from rattle.transmission.checks import PAIR_FIELD_RANGES, check_real_in, range_text
+
+__all__ = [
+    "CENTRE_DISTANCE_RTOL",
+    "INITIAL_STATES",
+    "SHAFTS",
+    "ClutchSpec",
+    "DampingSpec",
+    "DrivelineSpec",
+    "ExcitationSpec",
+    "GearPair",
+    "MeshRole",
+    "MeshSpec",
+    "PairGeometry",
+    "Segment",
+    "ShaftSpec",
+    "SpeedConfig",
+    "Station",
+    "Synchronizer",
+    "Transmission",
+    "pair_geometry",
+]
 
 #: How a simulation starts (``excitation.initial_state``): ``"equilibrium"``: the static operating point (clutch
 #: wound up to carry the mean torque, meshes preloaded), every member turning at the mean engine speed;
@@ -63,32 +85,26 @@ CENTRE_DISTANCE_RTOL = 1.0e-3
 
 # ------------------------------------------------------------------------------------------------ dataclasses
 @dataclass(frozen=True)
-class ClutchSpec:
+class ClutchSpec(ClutchDamper):
     """Clutch hub inertia and the four-stage damper of Zhao (2002), eq 2.13.
+
+    A :class:`~rattle.components.clutch.ClutchDamper` (which holds and checks the stage stiffnesses and
+    breakpoints) that also carries the hub inertia.
 
     Attributes
     ----------
-    hub_inertia : float
-        Clutch disc and hub (transmission side) [kg·m²].
     k1, k2, k3, k4 : float
         Drive, idle, coast and coast-stop stage stiffnesses [N·m/rad].
     beta1, beta2, beta3 : float
         Stage breakpoints [rad], ``beta1 > 0 > beta2 > beta3``.
+    hub_inertia : float
+        Clutch disc and hub (transmission side) [kg·m²]; keyword-only.
     """
 
-    hub_inertia: float
-    k1: float
-    k2: float
-    k3: float
-    k4: float
-    beta1: float
-    beta2: float
-    beta3: float
+    hub_inertia: float = field(kw_only=True)
 
-    def damper(self) -> Any:
-        """The damper as a :class:`rattle.components.clutch.ClutchDamper`."""
-        from rattle.components.clutch import ClutchDamper
-
+    def damper(self) -> ClutchDamper:
+        """The damper alone, as a :class:`rattle.components.clutch.ClutchDamper`."""
         return ClutchDamper(self.k1, self.k2, self.k3, self.k4, self.beta1, self.beta2, self.beta3)
 
 
