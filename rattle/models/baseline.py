@@ -85,32 +85,26 @@ from rattle._validate import check_choice
 from rattle.components.mesh import MeshStiffness
 from rattle.errors import ParameterError, SolverError
 from rattle.transmission.mesh_of import pair_mesh_stiffness
-from rattle.transmission.spec import INITIAL_STATES, Transmission
+from rattle.transmission.spec import INITIAL_STATES, MeshRole, Transmission
 
 _RIGID_TOL = 1e-6  # modes below this fraction of the highest frequency count as rigid-body
 
 
 # ------------------------------------------------------------------------------------------- data types
 @dataclass(frozen=True)
-class DrivingGear:
+class DrivingGear(MeshRole):
     """The driving member of one unladen pair and what the rattle SDOF needs from it.
+
+    Its :class:`~rattle.transmission.spec.MeshRole` in the speed (``pair``, ``laden`` False, the shafts
+    ``driving`` and ``driven``, the base radii, ``driven_inertia``, ``teeth_driving`` and
+    ``effective_mass``), and:
 
     Attributes
     ----------
-    pair : int
-        Pair id.
     dof : int
         Physical DOF index of the driving member's station.
     dof_name : str
         Its name.
-    driving, driven : str
-        Shafts of the driving (fixed) and driven (loose) members.
-    rb_driving, rb_driven : float
-        Base radii [m].
-    driven_inertia : float
-        Loose-gear inertia [kg·m²].
-    teeth_driving : int
-        Teeth of the driving member.
     backlash : float
         Half free play ``b`` [m].
     drag_torque : float
@@ -124,25 +118,13 @@ class DrivingGear:
         own DOF (full model).
     """
 
-    pair: int
     dof: int
     dof_name: str
-    driving: str
-    driven: str
-    rb_driving: float
-    rb_driven: float
-    driven_inertia: float
-    teeth_driving: int
     backlash: float
     drag_torque: float
     stiffness: float
     damping: float
     lumped: bool
-
-    @property
-    def effective_mass(self) -> float:
-        """``m_e = I_driven / r_b,driven^2`` [kg]."""
-        return self.driven_inertia / self.rb_driven**2
 
     @property
     def ratio(self) -> float:
@@ -608,9 +590,7 @@ def assemble_baseline(
             load[dof] -= p.drag_torque * role.rb_driving / role.rb_driven
         k_u = p.unladen_stiffness
         drivers.append(DrivingGear(
-            pair=p.id, dof=dof, dof_name=lay.names[dof], driving=role.driving, driven=role.driven,
-            rb_driving=role.rb_driving, rb_driven=role.rb_driven, driven_inertia=role.driven_inertia,
-            teeth_driving=role.teeth_driving, backlash=p.backlash, drag_torque=p.drag_torque,
+            **vars(role), dof=dof, dof_name=lay.names[dof], backlash=p.backlash, drag_torque=p.drag_torque,
             stiffness=k_u, damping=2.0 * zeta_c * math.sqrt(k_u * role.effective_mass), lumped=lumped,
         ))
     M = np.diag(Mdiag)
