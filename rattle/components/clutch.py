@@ -78,9 +78,10 @@ class ClutchDamper:
         """Reconstructed NT350-like damper (book/parameters.md#clutch-damper, tag [R]).
 
         K1..K4 = 900, 30, 450, 5000 N·m/rad; breakpoints +3°, −3°, −13°
-        (−13° is the only number legible in Zhao 2002, Fig 2.12).
+        (−13° is the only number legible in Zhao 2002, Fig 2.12).  Always the damper alone (also when
+        called on a subclass that adds fields, such as the transmission's clutch spec).
         """
-        return cls(
+        return ClutchDamper(
             k1=900.0,
             k2=30.0,
             k3=450.0,
