@@ -6,6 +6,7 @@ transmissions (U. Maryland); full reference in ``book/references.md``.  Units an
 imports only from its own layer or lower ones (``tests/test_layers.py`` enforces it)::
 
     conventions, errors, perturb, solution   base: units and signs, exceptions, the one result type
+    _docs                                    base: shared docstring fragments (filled by a decorator)
     components/    physics laws and drive signals: excitation, clutch, mesh, contact, drives
     transmission/  the validated gearbox description (TOML -> Transmission), mesh stiffness of a pair
     models/        equations of motion, no integration: baseline, rattle pair (RattleProblem), full
