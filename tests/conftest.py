@@ -33,48 +33,59 @@ def _perturbed_command() -> list[str]:
             str(PERTURBED_ROOT / "results"), "--perturb", "1e-12", "--seed", str(SUITE_SEED)]
 
 
-class _Background:
-    """The session's two book runs (the CI build, then the perturbed run) in a background thread.
+#: Scheduling priority (``nice`` increment) of the perturbed run: it runs at the same time as the CI build
+#: and the unit tests but yields to them, so it soaks up whatever CPU they leave (the CI build gates the
+#: browser tests; the perturbed run only the comparisons at the very end).
+PERTURBED_NICENESS = 10
 
-    They start as soon as the tests are collected, while the unit tests run (the unit tests use one core,
-    the notebooks the other), and the tests that need them are moved to the end of the session; a fixture
-    waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
+
+class _Background:
+    """The session's two book runs (the CI build and the perturbed run), each in a background thread.
+
+    Both start as soon as the tests are collected, while the unit tests run; the perturbed run at a lower
+    priority (:data:`PERTURBED_NICENESS`).  The tests that need them are moved to the end of the session; a
+    fixture waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
     """
 
     def __init__(self) -> None:
         self.done = {"book": threading.Event(), "perturbed": threading.Event()}
         self.result: dict[str, subprocess.CompletedProcess | None] = {"book": None, "perturbed": None}
-        self.thread: threading.Thread | None = None
-        self.proc: subprocess.Popen | None = None
+        self.threads: dict[str, threading.Thread] = {}
+        self.procs: dict[str, subprocess.Popen] = {}
         self.stopped = False
 
     def stop(self) -> None:
-        """Stop a run still going when the session ends early (``-x``, Ctrl-C): no orphaned build."""
+        """Stop the runs still going when the session ends early (``-x``, Ctrl-C): no orphaned build."""
         self.stopped = True
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
+        for proc in list(self.procs.values()):
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+
+    def _run(self, name: str) -> None:
+        if not self.stopped:
+            env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+            cmd = _book_command() if name == "book" else _perturbed_command()
+            lower = name == "perturbed" and hasattr(os, "nice")
+            proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                    text=True, preexec_fn=(lambda: os.nice(PERTURBED_NICENESS)) if lower else None)
+            self.procs[name] = proc
+            out, err = proc.communicate()
+            self.result[name] = subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+        self.done[name].set()
 
     def start(self, runs: list[str]) -> None:
-        def work() -> None:
-            for name in ("book", "perturbed"):
-                if name in runs and not self.stopped:
-                    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
-                    cmd = _book_command() if name == "book" else _perturbed_command()
-                    self.proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE,
-                                                 stderr=subprocess.PIPE, text=True)
-                    out, err = self.proc.communicate()
-                    self.result[name] = subprocess.CompletedProcess(cmd, self.proc.returncode, out, err)
-                self.done[name].set()
-
-        self.thread = threading.Thread(target=work, name="book-runs", daemon=True)
-        self.thread.start()
+        for name in runs:
+            if name not in self.threads:
+                self.threads[name] = threading.Thread(target=self._run, args=(name,), name=f"{name}-run",
+                                                      daemon=True)
+                self.threads[name].start()
 
     def wait(self, name: str) -> None:
-        if self.thread is None:  # not started at collection (e.g. a single test run directly): run it now
+        if name not in self.threads:  # not started at collection (e.g. a single test run directly): run it now
             self.start([name])
         self.done[name].wait()
         proc = self.result[name]
