@@ -33,22 +33,22 @@ def _perturbed_command() -> list[str]:
             str(PERTURBED_ROOT / "results"), "--perturb", "1e-12", "--seed", str(SUITE_SEED)]
 
 
-#: Scheduling priority (``nice`` increment) of the perturbed run: it runs at the same time as the CI build
-#: and the unit tests but yields to them, so it soaks up whatever CPU they leave (the CI build gates the
-#: browser tests; the perturbed run only the comparisons at the very end).
-PERTURBED_NICENESS = 10
+#: The line of ``tools/book.py``'s output that says every notebook of the CI build has run (Sphinx is next).
+NOTEBOOKS_DONE = "[book] running jupyter-book"
 
 
 class _Background:
-    """The session's two book runs (the CI build and the perturbed run), each in a background thread.
+    """The session's two book runs (the CI build, then the perturbed run) in background threads.
 
-    Both start as soon as the tests are collected, while the unit tests run; the perturbed run at a lower
-    priority (:data:`PERTURBED_NICENESS`).  The tests that need them are moved to the end of the session; a
-    fixture waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
+    The CI build starts as soon as the tests are collected, while the unit tests run; the perturbed run
+    starts when the CI build's notebooks are done, so its notebooks overlap the CI build's Sphinx step (and
+    the numba cache the CI build wrote is there to load).  The tests that need them are moved to the end of
+    the session; a fixture waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
     """
 
     def __init__(self) -> None:
         self.done = {"book": threading.Event(), "perturbed": threading.Event()}
+        self.notebooks_done = threading.Event()  # the CI build's notebooks have run
         self.result: dict[str, subprocess.CompletedProcess | None] = {"book": None, "perturbed": None}
         self.threads: dict[str, threading.Thread] = {}
         self.procs: dict[str, subprocess.Popen] = {}
@@ -57,6 +57,7 @@ class _Background:
     def stop(self) -> None:
         """Stop the runs still going when the session ends early (``-x``, Ctrl-C): no orphaned build."""
         self.stopped = True
+        self.notebooks_done.set()
         for proc in list(self.procs.values()):
             if proc.poll() is None:
                 proc.terminate()
@@ -65,22 +66,36 @@ class _Background:
                 except subprocess.TimeoutExpired:
                     proc.kill()
 
-    def _run(self, name: str) -> None:
+    def _run(self, name: str, after_book_notebooks: bool) -> None:
+        if after_book_notebooks:
+            self.notebooks_done.wait()
         if not self.stopped:
             env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
             cmd = _book_command() if name == "book" else _perturbed_command()
-            lower = name == "perturbed" and hasattr(os, "nice")
             proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                    text=True, preexec_fn=(lambda: os.nice(PERTURBED_NICENESS)) if lower else None)
+                                    text=True)
             self.procs[name] = proc
-            out, err = proc.communicate()
-            self.result[name] = subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+            err_lines: list[str] = []
+            drain = threading.Thread(target=lambda: err_lines.extend(proc.stderr), daemon=True)
+            drain.start()
+            out_lines = []
+            for line in proc.stdout:
+                out_lines.append(line)
+                if name == "book" and line.startswith(NOTEBOOKS_DONE):
+                    self.notebooks_done.set()
+            proc.wait()
+            drain.join()
+            self.result[name] = subprocess.CompletedProcess(cmd, proc.returncode, "".join(out_lines),
+                                                            "".join(err_lines))
+        if name == "book":
+            self.notebooks_done.set()  # also when the build failed before its Sphinx step
         self.done[name].set()
 
     def start(self, runs: list[str]) -> None:
         for name in runs:
             if name not in self.threads:
-                self.threads[name] = threading.Thread(target=self._run, args=(name,), name=f"{name}-run",
+                chained = name == "perturbed" and "book" in runs
+                self.threads[name] = threading.Thread(target=self._run, args=(name, chained), name=f"{name}-run",
                                                       daemon=True)
                 self.threads[name].start()
 
