@@ -138,12 +138,10 @@ def test_blitted_redraw_equals_a_full_draw(model):
     view = ExplorerView()
     results = [explore(model, n_periods=2, samples_per_period=1024, **kw) for kw in random_settings(12, seed=5)]
     for res in results + results[:4]:  # the repeats must come from the cache
-        png = view.update(res)
-        composed = np.asarray(Image.open(io.BytesIO(png)))
-        drawn = view.frames_drawn
+        composed = np.asarray(Image.open(io.BytesIO(view.update(res))))
+        # a normal draw of the same state, nothing animated (curves under the legend, spines over the curves)
         reference = np.asarray(Image.open(io.BytesIO(view._render_png(full=True))))
         assert np.array_equal(composed, reference)
-        view.frames_drawn = drawn
     assert view.frames_drawn < 3 * len(results)  # some bands were restored, not redrawn
 
 

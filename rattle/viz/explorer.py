@@ -154,12 +154,16 @@ class ExplorerView:
             ax.grid(alpha=0.3)
         self.title = self.fig.suptitle("", fontsize=9)
         self._limits: dict[int, tuple[float, float]] = {}  # y-limits shown, kept while the data fits them
-        # Blitting: the figure is cut into one horizontal band per axes; each band's frame (axes, ticks,
-        # labels, grid, legend) is drawn once per set of that axes' limits and cached.  A redraw restores the
-        # bands and draws only the curves and the title on top.
-        self._moving = (self.l_q, self.l_f, self.l_a, self.l_d)
-        for artist in (*self._moving, self.title):
-            artist.set_animated(True)
+        # Blitting: the figure is cut into one horizontal band per axes.  Each band's frame -- what a normal
+        # draw puts below the curves: background, grid, ticks and their labels, axis labels -- is drawn once
+        # per set of that axes' limits and cached.  A redraw restores the bands, then draws everything from
+        # the curves' z-order up (curves, flank lines, spines, legend; then the title) in the order of a
+        # normal draw, so the composition is that draw pixel for pixel.
+        self._overlay = {ax: [a for a in ax.get_children() if a.get_zorder() >= 2] for ax in self.axes}
+        for artists in self._overlay.values():
+            for artist in artists:
+                artist.set_animated(True)
+        self.title.set_animated(True)
         self._frames: list[dict[tuple[float, ...], Any]] = [{} for _ in self.axes]
         self.frames_drawn = 0  # bands drawn from scratch so far (the rest were restored from the cache)
 
@@ -201,35 +205,43 @@ class ExplorerView:
         return [Bbox.from_extents(0, h - rows[i + 1], w, h - rows[i]) for i in range(len(self.axes))]
 
     def _render_png(self, *, full: bool = False) -> bytes:
-        """Compose the cached band frames (a band is redrawn only for limits not seen before), the curves and
-        the title; PNG bytes.  ``full`` draws the whole figure from scratch (the reference the composition
-        must equal)."""
+        """Compose the cached band frames (a band is redrawn only for limits not seen before) and the overlay
+        (curves and what lies above them); PNG bytes.  ``full`` is a normal draw of the whole figure instead,
+        nothing animated: the reference the composition must equal."""
+        if full:
+            animated = [a for artists in self._overlay.values() for a in artists] + [self.title]
+            for a in animated:
+                a.set_animated(False)
+            try:
+                self.canvas.draw()
+                return self._png()
+            finally:
+                for a in animated:
+                    a.set_animated(True)
+        renderer = self.canvas.get_renderer()
+        buf = np.asarray(self.canvas.buffer_rgba())
+        h = buf.shape[0]
+        face = (255 * np.array(self.fig.get_facecolor())).astype(np.uint8)
+        for ax, box, cache in zip(self.axes, self._band_boxes(), self._frames, strict=True):
+            key = self._frame_key(ax)
+            if key in cache:
+                self.canvas.restore_region(cache[key])
+                continue
+            buf[h - round(box.y1):h - round(box.y0)] = face
+            ax.draw(renderer)  # animated artists are left out
+            self.frames_drawn += 1
+            if len(cache) >= self.MAX_FRAMES:
+                cache.pop(next(iter(cache)))
+            cache[key] = self.canvas.copy_from_bbox(box)
+        for ax in self.axes:  # the order of a normal draw: by z-order, then as added
+            for artist in sorted(self._overlay[ax], key=lambda a: a.get_zorder()):
+                ax.draw_artist(artist)
+        self.fig.draw_artist(self.title)
+        return self._png()
+
+    def _png(self) -> bytes:
         from PIL import Image
 
-        renderer = self.canvas.get_renderer()
-        if full or not any(self._frames):
-            self.canvas.draw()  # animated artists are left out of a full draw
-            self.frames_drawn += len(self.axes)
-            for ax, box, cache in zip(self.axes, self._band_boxes(), self._frames, strict=True):
-                cache[self._frame_key(ax)] = self.canvas.copy_from_bbox(box)
-        else:
-            buf = np.asarray(self.canvas.buffer_rgba())
-            h = buf.shape[0]
-            face = (255 * np.array(self.fig.get_facecolor())).astype(np.uint8)
-            for ax, box, cache in zip(self.axes, self._band_boxes(), self._frames, strict=True):
-                key = self._frame_key(ax)
-                if key in cache:
-                    self.canvas.restore_region(cache[key])
-                    continue
-                buf[h - round(box.y1):h - round(box.y0)] = face
-                ax.draw(renderer)
-                self.frames_drawn += 1
-                if len(cache) >= self.MAX_FRAMES:
-                    cache.pop(next(iter(cache)))
-                cache[key] = self.canvas.copy_from_bbox(box)
-        for line, ax in zip(self._moving, (*self.axes, self.axes[2]), strict=True):
-            ax.draw_artist(line)
-        self.fig.draw_artist(self.title)
         out = io.BytesIO()
         Image.frombuffer("RGBA", self.canvas.get_width_height(), self.canvas.buffer_rgba(), "raw", "RGBA", 0, 1
                          ).save(out, format="png", compress_level=1)
