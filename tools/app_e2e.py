@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import shutil
 import socket
 import subprocess
@@ -132,8 +133,9 @@ def main(argv: list[str] | None = None) -> int:
         if unshare is None:
             print(json.dumps({"ok": False, "error": "unshare not found"}))
             return 1
-        script = (f"ip link set lo up 2>/dev/null || true; exec {sys.executable} {Path(__file__).resolve()} --inside "
-                  f"--drag {args.drag} --timeout {args.timeout}")
+        inner = [sys.executable, str(Path(__file__).resolve()), "--inside", "--drag", str(args.drag),
+                 "--timeout", str(args.timeout)]
+        script = "ip link set lo up 2>/dev/null || true; exec " + shlex.join(inner)  # paths may hold spaces
         return subprocess.run([unshare, "--net", "sh", "-c", script]).returncode
     res = run_check(args.drag, args.timeout)
     print(json.dumps(res))
