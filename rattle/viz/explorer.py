@@ -115,6 +115,10 @@ def _envelope(t: np.ndarray, y: np.ndarray, n_bins: int) -> tuple[np.ndarray, np
 class ExplorerView:
     """A reused three-panel Agg figure of an :class:`ExplorerResult` (q, contact force, driven accel).
 
+    Redraws are blitted: each axes' frame (background, grid, ticks, labels) is cached per set of its limits
+    and only the curves and what lies above them are drawn again, in the order of a normal draw, so a redraw
+    is that draw pixel for pixel at about a third of its cost.
+
     Parameters
     ----------
     figsize : (float, float)
