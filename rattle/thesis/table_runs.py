@@ -53,7 +53,8 @@ def tables_2_1(requests: Mapping[str, Mapping[str, Any]], executor: Executor | N
         required; ``speeds`` default all five).  ``reuse`` may name another variant of the same windows: its
         decoupled results are taken over (that variant runs first).
     executor : concurrent.futures.Executor, optional
-        Anything with ``submit(fn, **kwargs) -> future``; None: one after the other in this process.
+        Anything with ``submit(fn, **kwargs) -> future``; None: the same tasks one after the other in this
+        process.
 
     Returns
     -------
@@ -67,30 +68,36 @@ def tables_2_1(requests: Mapping[str, Mapping[str, Any]], executor: Executor | N
         if ref is not None and (not isinstance(ref, str) or ref not in requests or ref == name
                                 or requests[ref].get("reuse") is not None):
             raise ParameterError(f"requests[{name!r}]['reuse']", ref, "the name of another variant that reuses none")
+    run_on = _InProcess() if executor is None else executor
     tables: dict[str, Table21] = {}
-    independent = [n for n, kw in requests.items() if kw.get("reuse") is None]
-    dependent = [n for n in requests if n not in independent]
-    if executor is None:
-        for name in independent + dependent:
-            kw = dict(requests[name])
-            if kw.get("reuse") is not None:
-                kw["reuse"] = tables[kw["reuse"]]
-            tables[name] = table_2_1(**kw)
-        return {name: tables[name] for name in requests}
 
     def submit(name: str) -> list[Future]:
         kw = dict(requests[name])
         if kw.get("reuse") is not None:
             kw["reuse"] = tables[kw["reuse"]]
         speeds = tuple(kw.pop("speeds", ALL_SPEEDS))
-        return [executor.submit(table_2_1, speeds=(s,), **kw) for s in speeds]
+        return [run_on.submit(table_2_1, speeds=(s,), **kw) for s in speeds]
 
     def join(futures: list[Future]) -> Table21:
         return Table21(tuple(f.result().rows[0] for f in futures))
 
+    independent = [n for n, kw in requests.items() if kw.get("reuse") is None]
     pending = {name: submit(name) for name in independent}  # everything that can run now, at once
     for name in independent:
         tables[name] = join(pending[name])
-    for name in dependent:
-        tables[name] = join(submit(name))
+    for name in requests:
+        if name not in tables:
+            tables[name] = join(submit(name))
     return {name: tables[name] for name in requests}
+
+
+class _InProcess:
+    """An executor that runs each task at once, in this process (``tables_2_1`` without an executor)."""
+
+    def submit(self, fn: Any, /, *args: Any, **kwargs: Any) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as err:  # re-raised by result(), as from a pool
+            future.set_exception(err)
+        return future
