@@ -424,11 +424,20 @@ def test_without_numba_the_kernel_runs_as_plain_python(monkeypatch) -> None:
             raise ImportError("no numba here")
         return real_import(name, *args, **kwargs)
 
+    import sys
+
+    def fresh(name):
+        spec = importlib.util.find_spec(name)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        return mod
+
     monkeypatch.setattr(builtins, "__import__", no_numba)
-    spec = importlib.util.find_spec("rattle.solvers._exact_kernel")
-    kern = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(kern)
+    jit = fresh("rattle._jit")  # the optional compiler, imported where numba is missing
+    monkeypatch.setitem(sys.modules, "rattle._jit", jit)
+    kern = fresh("rattle.solvers._exact_kernel")
     monkeypatch.setattr(builtins, "__import__", real_import)
+    assert not jit.is_compiled(kern.loop_fast)
     assert not kern.COMPILED and kern.PY_LOOP is kern.loop_fast
     monkeypatch.setattr(exact_mod, "_KERNEL", [kern])
     ref = np.load(REFERENCE)

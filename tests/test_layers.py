@@ -2,8 +2,8 @@
 
 Layer order, lowest first (a module may import only from its own layer or lower ones)::
 
-    base         conventions, errors, _validate, _docs, perturb,      units, signs, exceptions, checks, docstring
-                 solution                                            fragments, result type
+    base         conventions, errors, _validate, _docs, _jit, perturb,  units, signs, exceptions, checks, docstring
+                 solution                                            fragments, the optional compiler, result type
     components   excitation, clutch, mesh, contact, drives           physics laws and drive signals
     transmission transmission (+ data/)                              the validated gearbox description
     models       baseline, pair, full                                equations of motion, no integration
@@ -30,7 +30,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "rattle"
 
 #: (layer, module prefixes relative to ``rattle.``), lowest first.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("base", ("_version", "_docs", "conventions", "errors", "_validate", "perturb", "solution")),
+    ("base", ("_version", "_docs", "_jit", "conventions", "errors", "_validate", "perturb", "solution")),
     ("components", ("components",)),
     ("transmission", ("transmission",)),
     ("models", ("models",)),

@@ -59,10 +59,14 @@ def test_map_rows_equal_explore_per_case(tr_b):
     assert len(rmap.rows) == sum(len(tr_b.speed(s).unladen) for s in (1, 3)) * 8
     for row in rmap.rows[::7]:
         mdl = build_explorer(tr_b, row["speed"], row["pair"])
-        res = explore(mdl, drag_torque=row["drag_torque"], backlash=row["backlash"], amplitude=row["torque_amplitude"],
-                      frequency=row["excitation_frequency"], damping_ratio=row["damping_ratio"],
-                      settle_periods=2, n_periods=6, samples_per_period=1024)
-        assert row["e1"] == res.e1 and row["mode"] == res.mode and row["impacts_per_period"] == res.impacts_per_period
+        setting = {"drag_torque": row["drag_torque"], "backlash": row["backlash"], "amplitude": row["torque_amplitude"],
+                   "frequency": row["excitation_frequency"], "damping_ratio": row["damping_ratio"]}
+        res = explore(mdl, **setting, settle_periods=2, n_periods=6, samples_per_period=32768)
+        assert row["mode"] == res.mode and row["impacts_per_period"] == res.impacts_per_period
+        # E1 integrated by the batch vs sampled by explore: within explore's sampling error at 32768 samples
+        # per period (tests/test_batch.py measures it: < 1e-3 at 65536), and the same alone as in its batch
+        assert row["e1"] == pytest.approx(res.e1, rel=1e-2, abs=1e-12)
+        assert maps.explore_batch(mdl, [setting])[0]["e1"] == row["e1"]
     # the firing frequency follows from the crank speed and the engine's order
     assert rmap.rows[0]["excitation_frequency"] == pytest.approx(2 * 2 * math.pi * 150 / 60)
 
@@ -86,15 +90,17 @@ def test_a_failing_case_is_a_row_and_the_others_survive(tr_b, monkeypatch):
 
 
 def test_batch_path_keeps_a_failing_case_as_a_row(tr_b, monkeypatch):
-    """Batch path: one solve of the batch returns an error (as solve_exact_batch does for a failing case)."""
-    real = maps.solve_exact_batch
+    """Batch path: the batch solve returns an error for some cases (as it does for a failing case)."""
+    real = maps.window_statistics_rows
 
-    def flaky(problems, t_evals):
-        sols = real(problems, t_evals)
-        return [SolverError("injected failure") if p.pair.drag_torque == 0.05 else s
-                for p, s in zip(problems, sols, strict=True)]
+    def flaky(par, st, windows, **kw):
+        res = real(par, st, windows, **kw)
+        for i in range(par.shape[0]):
+            if par[i, 9] > 0.0:  # the constant excitation: the drag's share, nonzero for drag 0.05 only
+                res.errors[i] = SolverError("injected failure")
+        return res
 
-    monkeypatch.setattr(maps, "solve_exact_batch", flaky)
+    monkeypatch.setattr(maps, "window_statistics_rows", flaky)
     grid = MapGrid(speeds=(1,), engine_speed_rpm="150", torque_amplitude="20,60", drag_torque="0,0.05")
     rmap = rattle_map(tr_b, grid)
     failed = [r for r in rmap.rows if r["status"] == "failed"]

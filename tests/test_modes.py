@@ -203,3 +203,41 @@ def test_bad_inputs():
     for bad in ({"cv_max": -0.1}, {"max_subharmonic": 0}, {"min_blocks": 1}, {"min_impacts": 0}, {"min_blocks": 2.5}):
         with pytest.raises(ParameterError):
             ModeCriteria(**bad)
+
+
+def test_classify_impacts_batch_gives_classify_impacts_labels():
+    """The compiled batch rule against the reference on 400 random sequences (all four labels, windows of
+    1 to 12 periods, impacts before, inside, after and exactly on the window edges)."""
+    from rattle.analysis.modes import classify_impacts, classify_impacts_batch
+
+    rng = np.random.default_rng(5)
+    ent, off, per, spans, ref = [], [0], [], [], []
+    for _ in range(400):
+        T = float(rng.uniform(0.01, 0.2))
+        k = int(rng.integers(1, 13))
+        t0 = float(rng.uniform(0.0, 3.0)) * T
+        kind = rng.integers(4)
+        if kind == 0:  # periodic pattern, maybe subharmonic
+            m = int(rng.integers(1, 4))
+            base = [(float(rng.uniform(0, m * T)), int(rng.choice([-1, 1]))) for _ in range(int(rng.integers(1, 6)))]
+            seq = sorted((t + j * m * T + t0 - m * T, s) for j in range(k // m + 3) for t, s in base)
+        elif kind == 1:  # one side only
+            seq = sorted((float(t), 1) for t in rng.uniform(t0 - T, t0 + (k + 1) * T, int(rng.integers(0, 30))))
+        else:  # random sides and times, with some on the window edges
+            ts = [*rng.uniform(t0 - T, t0 + (k + 1) * T, int(rng.integers(0, 40))), t0, t0 + k * T]
+            seq = sorted((float(t), int(rng.choice([-1, 1]))) for t in ts)
+        t = np.array([a for a, _ in seq], dtype=float)
+        s = np.array([b for _, b in seq], dtype=int)
+        span = (t0, t0 + k * T + float(rng.uniform(0.0, 0.9)) * T)
+        ref.append(classify_impacts(t, s, period=T, t_span=span).label)
+        ent += [(a, float(b)) for a, b in seq]
+        off.append(len(ent))
+        per.append(T)
+        spans.append(span)
+    got = classify_impacts_batch(np.array(ent).reshape(-1, 2), off, periods=per, t_spans=spans)
+    assert got == ref
+    assert set(ref) == {"no impact", "single-sided", "double-sided", "irregular"}
+    with pytest.raises(ParameterError, match="offsets"):
+        classify_impacts_batch(np.zeros((2, 2)), [0, 1], periods=[0.1], t_spans=[(0.0, 1.0)])
+    with pytest.raises(ParameterError):
+        classify_impacts_batch(np.zeros((0, 2)), [0, 0], periods=[0.1], t_spans=[(0.0, 0.05)])

@@ -30,16 +30,13 @@ from typing import Any
 
 import numpy as np
 
-from rattle._validate import MAX_SAMPLES, check_count, check_int, check_nonnegative, check_positive, check_range
+from rattle._validate import check_int, check_nonnegative, check_positive, check_range
 from rattle._version import __version__
 from rattle.analysis.explorer import ExplorerModel, build_explorer, explore
-from rattle.analysis.indices import e1 as e1_index
-from rattle.analysis.modes import classify_impacts
+from rattle.analysis.modes import classify_impacts_batch
 from rattle.errors import ParameterError, RattleError
-from rattle.models.pair import RattlePair, RattleProblem
-from rattle.simulation.drives import HarmonicResponse, harmonic_response
-from rattle.solution import Solution
-from rattle.solvers.batch import solve_exact_batch
+from rattle.simulation.drives import harmonic_response
+from rattle.solvers.batch import harmonic_rows, window_statistics_rows
 from rattle.transmission import Transmission
 
 __all__ = [
@@ -228,52 +225,33 @@ def map_cases(transmission: Transmission, grid: MapGrid) -> list[MapCase]:
     return out
 
 
+_CASE_FIELDS = tuple(f.name for f in dataclasses.fields(MapCase))
+_RESULT_DEFAULTS = {"e1": math.nan, "impacts_per_period": math.nan, "n_drive": 0, "n_coast": 0, "max_force": math.nan,
+                    "mode": "", "linear": False, "status": "ok", "message": ""}
+
+
 def _row(case: MapCase, **values: Any) -> dict[str, Any]:
-    row = {k: v for k, v in dataclasses.asdict(case).items()}
-    row.update({"e1": math.nan, "impacts_per_period": math.nan, "n_drive": 0, "n_coast": 0, "max_force": math.nan,
-                "mode": "", "linear": False, "status": "ok", "message": ""})
+    row = {k: getattr(case, k) for k in _CASE_FIELDS}
+    row.update(_RESULT_DEFAULTS)
     row.update(values)
     return {k: row[k] for k in MAP_COLUMNS}
 
 
-def _case_result(model: ExplorerModel, hr: HarmonicResponse, a_f: np.ndarray, pair: RattlePair, sol: Solution,
-                 t: np.ndarray, amp: float, period: float, t0: float, t1: float, n_periods: int,
-                 samples_per_period: int) -> dict[str, Any]:
-    """E1, impacts, mode and peak force of one solved case, exactly as :func:`explore` computes them."""
-    d = model.driver
-    a_d = np.asarray(sol.extras["driving_acceleration"], dtype=float)
-    f = np.asarray(pair.contact.force(sol.y[:, 0], sol.y[:, 1], None), dtype=float).reshape(-1)
-    qdd = np.asarray(sol.extras["drive"], dtype=float) - f / pair.effective_mass
-    a_g = (d.rb_driving * a_d - qdd) / d.rb_driven
-    if amp > 0.0:
-        index = e1_index(t, a_g, t, a_f, period=period, t_start=t0, n_periods=n_periods, kind="acceleration",
-                         method="uniform", samples_per_period=samples_per_period)
-    else:
-        index = 0.0  # as explore: no excitation, no flywheel reference
-    ent = [(e.t, e.side) for e in sol.events if e.entered]
-    te = np.array([e[0] for e in ent], dtype=float)
-    se = np.array([e[1] for e in ent], dtype=int)
-    inside = (te >= t0) & (te <= t1)
-    mode = classify_impacts(te, se, period=period, t_span=(t0, t1)).label
-    return {"e1": float(index), "impacts_per_period": int(np.count_nonzero(inside)) / n_periods,
-            "n_drive": int(np.count_nonzero(inside & (se == 1))), "n_coast": int(np.count_nonzero(inside & (se == -1))),
-            "max_force": float(np.max(np.abs(f))), "mode": mode, "linear": hr.linear}
-
-
 def explore_batch(model: ExplorerModel, settings: Sequence[dict[str, float]], *, settle_periods: int = 2,
-                  n_periods: int = 6, samples_per_period: int = 1024) -> list[dict[str, Any] | RattleError]:
-    """:func:`rattle.analysis.explorer.explore`'s indices for many settings of one model, in one batch solve.
+                  n_periods: int = 6, n_peak: int = 32) -> list[dict[str, Any] | RattleError]:
+    """:func:`rattle.analysis.explorer.explore`'s indices for many settings of one model, in one compiled batch.
 
-    The same computation as ``explore`` (the baseline's frequency response to ``τa sin ωt``, the
-    pair's exact SDOF from a centred start over ``settle_periods + n_periods`` periods, E1 on the
-    uniform ``samples_per_period`` grid of the averaging window, impacts and mode from the contact
-    entries), with three differences in cost only: the frequency response and the flywheel reference
-    are computed once per (amplitude, frequency) of the batch, all SDOFs are solved by one call of
-    :func:`rattle.solvers.batch.solve_exact_batch` (the exact solver's switch loop run over the batch,
-    compiled with numba when available), and no plot arrays or result objects are kept.  E1 is taken
-    by the same uniform sampling as ``explore`` (not integrated analytically), so the two paths agree
-    to round-off (``tests/test_batch.py``); at 1024 samples per period a contact of ~0.15 ms is
-    resolved by about one sample, which is the accuracy of the map, not a difference between the paths.
+    The same model as ``explore`` (the baseline's frequency response to ``τa sin ωt``, the pair's exact
+    SDOF from a centred start over ``settle_periods + n_periods`` periods, E1, impacts and mode over the
+    last ``n_periods``), evaluated by :func:`rattle.solvers.batch.window_statistics_batch`: the exact
+    solver's switch loop over the whole batch (compiled with numba when available), with E1 *integrated*
+    over the closed-form segments instead of sampled.  The driven gear's acceleration is
+    ``θg'' = (g - u_d)/r_b2`` with ``g = f_n/m_e`` the contact acceleration and ``u_d = τ_d/(r_b2 m_e)``
+    the drag's, so ``<θg''²> = (∫g² - 2u_d∫g + u_d² L)/(r_b2² L)`` over the window of length ``L``, and
+    the flywheel's ``<θf''²>`` is the harmonic response's mean square.  The switches, impacts and mode
+    equal ``explore``'s; E1 differs from ``explore``'s by the sampling error of its uniform grid, which
+    falls as ``1/samples_per_period`` (``tests/test_batch.py``); ``max_force`` is the peak of the
+    closed form (:class:`~rattle.solvers.batch.WindowStatistics`), at least the sampled one.
 
     Parameters
     ----------
@@ -282,8 +260,10 @@ def explore_batch(model: ExplorerModel, settings: Sequence[dict[str, float]], *,
     settings : sequence of dict
         Each with any of ``drag_torque`` [N·m], ``backlash`` (half) [m], ``amplitude`` [N·m],
         ``frequency`` [rad/s], ``damping_ratio`` [-]; omitted keys take ``model.defaults``.
-    settle_periods, n_periods, samples_per_period : int
+    settle_periods, n_periods : int
         As in ``explore``.
+    n_peak : int
+        Points per contact oscillation of the peak-force search.
 
     Returns
     -------
@@ -295,13 +275,11 @@ def explore_batch(model: ExplorerModel, settings: Sequence[dict[str, float]], *,
         raise ParameterError("model", type(model).__name__, "an ExplorerModel from build_explorer")
     settle_periods = check_int("settle_periods", settle_periods, 0, 10_000)
     n_periods = check_int("n_periods", n_periods, 1, 10_000)
-    samples_per_period = check_int("samples_per_period", samples_per_period, 64)
-    check_count("samples_per_period", samples_per_period, n_periods * samples_per_period, MAX_SAMPLES,
-                "samples (n_periods x samples_per_period)")
     dfl, d = model.defaults, model.driver
-    responses: dict[tuple[float, float], tuple[HarmonicResponse, Any, np.ndarray, float]] = {}
+    responses: dict[tuple[float, float], tuple[bool, float, float, float]] = {}
     out: list[dict[str, Any] | RattleError | None] = [None] * len(settings)
-    todo: list[tuple[int, Any]] = []
+    todo: list[tuple[int, tuple[float, float]]] = []
+    cols: list[tuple[float, ...]] = []  # b, zeta, drag, drive amplitude, frequency, phase, period
     for i, st in enumerate(settings):
         try:
             tau_d = check_nonnegative("drag_torque", st.get("drag_torque", dfl["drag_torque"]), "N·m")
@@ -310,28 +288,42 @@ def explore_batch(model: ExplorerModel, settings: Sequence[dict[str, float]], *,
             omega = check_positive("frequency", st.get("frequency", dfl["frequency"]), "rad/s")
             zeta = check_range("damping_ratio", st.get("damping_ratio", dfl["damping_ratio"]), 0.0, 1.0,
                                hi_open=True)
-            period = 2.0 * math.pi / omega
-            t0, t1 = settle_periods * period, (settle_periods + n_periods) * period
             key = (amp, omega)
             if key not in responses:
-                t = np.linspace(t0, t1, n_periods * samples_per_period + 1)
                 hr = harmonic_response(model.baseline, [amp], [omega], [0.0])
-                responses[key] = (hr, hr.acceleration_drive(d.dof), t, hr.acceleration(model.baseline.engine_dof, t))
-            pair = RattlePair(d.driven_inertia, d.rb_driving, d.rb_driven, d.stiffness, b, damping_ratio=zeta,
-                              drag_torque=tau_d)
-            todo.append((i, (key, pair, amp, period, t0, t1, RattleProblem(pair, responses[key][1], (0.0, t1)))))
+                drv = hr.acceleration_drive(d.dof)
+                responses[key] = (hr.linear, float(drv.amplitudes[0]), float(drv.phases[0]),
+                                  hr.mean_square_acceleration(model.baseline.engine_dof))
         except RattleError as exc:
             out[i] = exc
-    sols = solve_exact_batch([c[6] for _, c in todo], [responses[c[0]][2] for _, c in todo])
-    for (i, (key, pair, amp, period, t0, t1, _p)), sol in zip(todo, sols, strict=True):
-        if isinstance(sol, RattleError):
-            out[i] = sol
             continue
-        hr, _drv, t, a_f = responses[key]
-        try:
-            out[i] = _case_result(model, hr, a_f, pair, sol, t, amp, period, t0, t1, n_periods, samples_per_period)
-        except RattleError as exc:
-            out[i] = exc
+        todo.append((i, key))
+        _lin, a_drv, ph_drv, _ms = responses[key]
+        cols.append((b, zeta, tau_d, a_drv, omega, ph_drv, 2.0 * math.pi / omega))
+    if not todo:
+        return [o for o in out if o is not None]
+    b_, zeta_, drag_, a_, w_, ph_, period_ = (np.array(c) for c in zip(*cols, strict=True))
+    t0 = settle_periods * period_
+    t1 = (settle_periods + n_periods) * period_
+    par, st0, errors = harmonic_rows(d.driven_inertia, d.rb_driving, d.rb_driven, d.stiffness, b_, zeta_, drag_, a_,
+                                     w_, ph_, t1)
+    win = np.column_stack((t0, t1))
+    res = window_statistics_rows(par, st0, win, n_peak=n_peak, errors=errors)
+    modes = classify_impacts_batch(res.entries, res.offsets, periods=period_, t_spans=win)
+    m_e = d.driven_inertia / d.rb_driven**2
+    u_d = drag_ / (d.rb_driven * m_e)  # the drag's share of the excitation [m/s²] (RattlePair.drag_acceleration)
+    length = t1 - t0
+    ms_g = (res.integral_square - 2.0 * u_d * res.integral + u_d * u_d * length) / (d.rb_driven**2 * length)
+    for k, (i, key) in enumerate(todo):
+        err = res.errors[k]
+        if err is not None:
+            out[i] = err
+            continue
+        linear, _a, _ph, ms_f = responses[key]
+        n_drive, n_coast = int(res.n_drive[k]), int(res.n_coast[k])
+        out[i] = {"e1": float(ms_g[k] / ms_f) if key[0] > 0.0 else 0.0,  # as explore: no excitation, no E1
+                  "impacts_per_period": (n_drive + n_coast) / n_periods, "n_drive": n_drive, "n_coast": n_coast,
+                  "max_force": float(res.peak[k]) * m_e, "mode": modes[k], "linear": linear}
     return [o for o in out if o is not None]
 
 
@@ -344,12 +336,13 @@ def evaluate_batch(transmission: Transmission, cases: Sequence[MapCase], *, sett
                    n_periods: int = 6, samples_per_period: int = 1024, method: str = "batch") -> list[dict[str, Any]]:
     """Rows of a batch of cases (one per case, in order); a failing case becomes a ``failed`` row.
 
-    ``method="batch"`` (default): :func:`explore_batch` per (speed, pair) of the batch, one batch solve of
-    the SDOFs; ``"explore"``: :func:`rattle.analysis.explorer.explore` case by case (the reference; equal
-    rows to round-off, ``tests/test_batch.py``).  Both: the baseline's frequency response, the exact
-    SDOF from a centred start, E1 on ``samples_per_period`` uniform samples over ``n_periods`` periods
-    after ``settle_periods``.  The explorer model (rigid baseline of the speed) is built once per
-    (speed, pair) in the batch.
+    ``method="batch"`` (default): :func:`explore_batch` per (speed, pair) of the batch, one compiled batch
+    solve of the SDOFs with E1 integrated over the closed-form segments; ``"explore"``:
+    :func:`rattle.analysis.explorer.explore` case by case, E1 on ``samples_per_period`` uniform samples
+    (the reference: the same switches, impacts and modes; E1 within its sampling error,
+    ``tests/test_batch.py``).  Both: the baseline's frequency response, the exact SDOF from a centred
+    start, indices over ``n_periods`` periods after ``settle_periods``.  The explorer model (rigid baseline
+    of the speed) is built once per (speed, pair) in the batch.
     """
     if method not in METHODS:
         raise ParameterError("method", method, "one of " + ", ".join(map(repr, METHODS)))
@@ -365,14 +358,14 @@ def evaluate_batch(transmission: Transmission, cases: Sequence[MapCase], *, sett
             rows[i] = _failed(case, exc)
             continue
         groups.setdefault(key, []).append(i)
-    kw = {"settle_periods": settle_periods, "n_periods": n_periods, "samples_per_period": samples_per_period}
+    kw = {"settle_periods": settle_periods, "n_periods": n_periods}
     for key, idx in groups.items():
         if method == "batch":
             sets = [{"drag_torque": cases[i].drag_torque, "backlash": cases[i].backlash,
                      "amplitude": cases[i].torque_amplitude, "frequency": cases[i].excitation_frequency,
                      "damping_ratio": cases[i].damping_ratio} for i in idx]
             try:
-                res: list[Any] = explore_batch(models[key], sets, **kw)
+                res: list[Any] = explore_batch(models[key], sets, **kw)  # E1 integrated: no samples
             except Exception as exc:  # any bug of a batch stays visible rows, never a lost map
                 res = [exc] * len(idx)
             for i, r in zip(idx, res, strict=True):
@@ -383,7 +376,7 @@ def evaluate_batch(transmission: Transmission, cases: Sequence[MapCase], *, sett
             try:
                 ex = explore(models[key], drag_torque=case.drag_torque, backlash=case.backlash,
                              amplitude=case.torque_amplitude, frequency=case.excitation_frequency,
-                             damping_ratio=case.damping_ratio, **kw)
+                             damping_ratio=case.damping_ratio, samples_per_period=samples_per_period, **kw)
                 rows[i] = _row(case, e1=ex.e1, impacts_per_period=ex.impacts_per_period, n_drive=ex.n_drive,
                                n_coast=ex.n_coast, max_force=ex.max_force, mode=ex.mode, linear=ex.linear)
             except Exception as exc:  # any bug of one case stays a visible row, never a lost map
@@ -464,7 +457,8 @@ def rattle_map(
     batch_size : int
         Cases per batch (the unit of work) [-].
     settle_periods, n_periods, samples_per_period : int
-        Passed to :func:`evaluate_batch`.
+        Passed to :func:`evaluate_batch` (``samples_per_period``: E1's samples of ``method="explore"``;
+        the batch kernel integrates E1 without samples).
     progress : callable, optional
         Called with the number of cases finished after each batch (e.g. ``tqdm.update``).
     method : {"batch", "explore"}

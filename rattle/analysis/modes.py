@@ -78,6 +78,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rattle._validate import MAX_PERIODS, check_count, check_nonnegative, check_positive, check_real
+from rattle.analysis import _modes_kernel
 from rattle.conventions import COAST, DRIVE, REGION_NAMES
 from rattle.errors import ParameterError
 from rattle.solution import ContactEvent, Solution
@@ -99,7 +100,7 @@ MODE_LABELS = (NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED, IRREGULAR)
 
 
 #: Tolerance (in periods) when counting whole periods in a window.
-_PERIOD_RTOL = 1e-9
+_PERIOD_RTOL = _modes_kernel.PERIOD_RTOL
 
 
 def _check_int(name: str, value: object, lo: int) -> int:
@@ -420,6 +421,59 @@ def classify_impacts(
         criteria=crit,
         reason=reason,
     )
+
+
+def classify_impacts_batch(
+    entries: ArrayLike,
+    offsets: ArrayLike,
+    *,
+    periods: ArrayLike,
+    t_spans: ArrayLike,
+    criteria: ModeCriteria | None = None,
+) -> list[str]:
+    """:func:`classify_impacts`'s label for each case of a batch, in one compiled pass.
+
+    Parameters
+    ----------
+    entries : array_like, shape (m, 2)
+        Contact entries ``(t [s], side ±1)`` of all cases, each case's in time order.
+    offsets : array_like of int, shape (n + 1,)
+        Case ``i`` owns ``entries[offsets[i]:offsets[i + 1]]``.
+    periods : array_like, shape (n,)
+        Excitation period of each case [s].
+    t_spans : array_like, shape (n, 2)
+        Window ``(t0, t1)`` of each case [s] (its whole periods are analysed, as in ``classify_impacts``).
+    criteria : ModeCriteria, optional
+        Thresholds; default ``ModeCriteria()``.
+
+    Returns
+    -------
+    list of str
+        One of :data:`MODE_LABELS` per case, equal to ``classify_impacts(...).label``.
+    """
+    crit = ModeCriteria() if criteria is None else criteria
+    if not isinstance(crit, ModeCriteria):
+        raise ParameterError("criteria", crit, "a ModeCriteria or None")
+    ent = np.asarray(entries, dtype=float).reshape(-1, 2)
+    off = np.asarray(offsets, dtype=np.int64).reshape(-1)
+    per = np.asarray(periods, dtype=float).reshape(-1)
+    spans = np.asarray(t_spans, dtype=float).reshape(-1, 2)
+    n = per.size
+    if off.size != n + 1 or spans.shape[0] != n or (n and (off[0] != 0 or off[-1] != ent.shape[0]
+                                                          or np.any(np.diff(off) < 0))):
+        raise ParameterError("offsets", f"{off.size} offsets", f"n + 1 = {n + 1} nondecreasing offsets from 0 to "
+                             f"len(entries) = {ent.shape[0]}, one period and t_span per case")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k_f = np.floor((spans[:, 1] - spans[:, 0]) / per + _PERIOD_RTOL)  # as _window
+    bad = ~(np.isfinite(per) & (per > 0.0) & np.isfinite(spans).all(axis=1) & (k_f >= 1.0) & (k_f <= MAX_PERIODS))
+    for i in np.flatnonzero(bad):  # the scalar check raises the error that names the case's value
+        _window(float(per[i]), (float(spans[i, 0]), float(spans[i, 1])))
+        raise ParameterError(f"periods[{i}]", float(per[i]), f"a period with 1 to {MAX_PERIODS} periods in t_span")
+    n_per = k_f.astype(np.int64)
+    codes = _modes_kernel.classify_batch(ent, off, np.ascontiguousarray(spans[:, 0]), per, n_per,
+                                         float(crit.cv_max), int(crit.max_subharmonic), int(crit.min_blocks),
+                                         int(crit.min_impacts))
+    return [MODE_LABELS[int(c)] for c in codes]
 
 
 def _impacts_of(

@@ -31,15 +31,7 @@ import math
 
 import numpy as np
 
-try:
-    from numba import njit
-except Exception:  # numba missing or unusable: the same functions, interpreted
-
-    def njit(*args, **kwargs):  # type: ignore[no-redef]
-        """Stand-in for ``numba.njit(cache=True)``: returns the function unchanged."""
-        return lambda f: f
-
-
+from rattle._jit import njit
 from rattle.solvers.exact_model import UNDECIDED
 from rattle.solvers.exact_model import entry_state as py_entry_state
 from rattle.solvers.exact_model import switch_region as py_switch_region
