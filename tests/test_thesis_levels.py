@@ -91,7 +91,7 @@ def test_drag_that_ends_impacts_is_the_drag_that_holds_the_gear_on_its_pinion():
     tr = load_transmission()
     pair, drive = nt350.baseline_drive(tr)
     holding = pair.driven_inertia * pair.base_radius_driving / pair.base_radius_driven * float(np.max(drive.amplitudes))
-    rec = levels.drag_modes(tr, settle_periods=4, n_periods=6, samples_per_period=1024, bisection_steps=10)
+    rec = levels.drag_modes(tr, settle_periods=4, n_periods=6, bisection_steps=10)
     assert rec["modes"][0] in ("double-sided", "irregular") and rec["modes"][-1] == "no impact"
     assert rec["no_impact_drag"] == pytest.approx(holding, rel=0.02)
 

@@ -560,15 +560,21 @@ def summary_markdown(rmap: RattleMap, label: str) -> str:
     return "\n".join(lines)
 
 
-def compare_paths(transmission: Transmission, cases: Sequence[MapCase], **kw: Any) -> dict[str, Any]:
+def compare_paths(transmission: Transmission, cases: Sequence[MapCase], *, fine_samples_per_period: int = 32768,
+                  **kw: Any) -> dict[str, Any]:
     """Rows of ``cases`` by the batch kernel and by ``explore`` case by case: differences and cases/second.
+
+    ``explore`` runs twice: at ``kw``'s ``samples_per_period`` (default 1024, the map's reference path,
+    timed) and at ``fine_samples_per_period``, where its sampled E1 is close to the integral the batch
+    computes.
 
     Returns
     -------
     dict
-        ``n_cases``, ``max_rel_e1`` (over rows with E1 > 0), ``n_impacts_differ``, ``n_modes_differ``,
-        ``n_status_differ``, and ``cases_per_s_batch``, ``cases_per_s_explore`` [1/s] (wall time in
-        this process).
+        ``n_cases``; ``max_rel_e1`` and ``median_rel_e1`` (batch vs explore at the coarse grid, over rows
+        with E1 > 0: explore's sampling error), ``max_rel_e1_fine`` and ``median_rel_e1_fine`` (at the fine
+        grid), ``fine_samples_per_period``; ``n_impacts_differ``, ``n_modes_differ``, ``n_status_differ``;
+        ``cases_per_s_batch``, ``cases_per_s_explore`` [1/s] (wall time in this process).
     """
     w = time.perf_counter()
     a = evaluate_batch(transmission, cases, method="batch", **kw)
@@ -576,10 +582,19 @@ def compare_paths(transmission: Transmission, cases: Sequence[MapCase], **kw: An
     w = time.perf_counter()
     b = evaluate_batch(transmission, cases, method="explore", **kw)
     wb = time.perf_counter() - w
-    rel = [abs(x["e1"] - y["e1"]) / y["e1"] for x, y in zip(a, b, strict=True)
-           if y["status"] == "ok" and x["status"] == "ok" and y["e1"] > 0]
+    fine = evaluate_batch(transmission, cases, method="explore",
+                          **{**kw, "samples_per_period": int(fine_samples_per_period)})
+
+    def rel(ref: list[dict[str, Any]]) -> list[float]:
+        return [abs(x["e1"] - y["e1"]) / y["e1"] for x, y in zip(a, ref, strict=True)
+                if y["status"] == "ok" and x["status"] == "ok" and y["e1"] > 0]
+
+    r, rf = rel(b), rel(fine)
     pairs = list(zip(a, b, strict=True))
-    return {"n_cases": len(cases), "max_rel_e1": max(rel, default=0.0),
+    return {"n_cases": len(cases), "max_rel_e1": max(r, default=0.0),
+            "median_rel_e1": float(np.median(r)) if r else 0.0, "max_rel_e1_fine": max(rf, default=0.0),
+            "median_rel_e1_fine": float(np.median(rf)) if rf else 0.0,
+            "fine_samples_per_period": int(fine_samples_per_period),
             "n_impacts_differ": sum(x["impacts_per_period"] != y["impacts_per_period"] for x, y in pairs),
             "n_modes_differ": sum(x["mode"] != y["mode"] for x, y in pairs),
             "n_status_differ": sum(x["status"] != y["status"] for x, y in pairs),

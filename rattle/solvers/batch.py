@@ -58,8 +58,8 @@ def _drive_batch(par, st0, seg_cap, ev_cap):  # pragma: no cover - compiled (cov
 
     Returns ``(status, n_march, seg_off, ev_off, segs, ev)``: the final status of each case (0 done;
     anything else: an error status, the case has no output here), the segments the general march solved
-    in it plus its switches decided by the drive, and the offsets of each case's rows in the shared segment ``(t, region, c0, c1, c2, c3)`` and
-    event ``(t, side, entered, velocity)`` buffers.
+    in it plus its switches decided by the drive, and the offsets of each case's rows in the shared
+    segment ``(t, region, c0, c1, c2, c3)`` and event ``(t, side, entered, velocity)`` buffers.
     """
     n = par.shape[0]
     status = np.zeros(n, np.int64)

@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from rattle.analysis.explorer import build_explorer, explore
-from rattle.errors import ParameterError
+from rattle.analysis.maps import explore_batch
+from rattle.errors import ParameterError, RattleError
 from rattle.transmission import Transmission, load_transmission, transmission_from_dict
 from rattle.transmission.load import read_transmission_dict
 
@@ -164,19 +165,25 @@ def transmission_with(overrides: dict[str, Any], configuration: str | None = Non
                                   configuration=configuration)
 
 
-def _steady(tr: Transmission, speed: int, pair: int, drag: float, settle: int, n: int, spp: int) -> Any:
-    return explore(build_explorer(tr, speed, pair), drag_torque=drag, settle_periods=settle, n_periods=n,
-                   samples_per_period=spp)
+def _steady(model: Any, drags: Sequence[float], settle: int, n: int) -> list[dict[str, Any]]:
+    """The explorer's indices at each drag, on the batch path (E1 integrated over the closed-form segments)."""
+    rows = explore_batch(model, [{"drag_torque": float(d)} for d in drags], settle_periods=settle, n_periods=n)
+    for r in rows:
+        if isinstance(r, RattleError):
+            raise r
+    return rows
 
 
 def drag_modes(transmission: Transmission | None = None, drags: Sequence[float] = FIG_5_6_TO_5_10_DRAGS, *,
                speed: int = 1, pair: int = 2, settle_periods: int = 6, n_periods: int = 24,
-               samples_per_period: int = 2048, bisection_steps: int = 12) -> dict[str, Any]:
+               bisection_steps: int = 12) -> dict[str, Any]:
     """Steady rattle mode, E1 and impacts at each drag torque, and the drag at which impacts stop.
 
     The explorer's fast path (harmonic drive of the linearised baseline, exact SDOF) after
-    ``settle_periods`` periods, averaged over ``n_periods``.  The drag that ends impacts is bisected
-    between the last drag with impacts and the first without (``bisection_steps`` halvings).
+    ``settle_periods`` periods, averaged over ``n_periods``, evaluated on the batch path
+    (:func:`rattle.analysis.maps.explore_batch`: E1 integrated over the closed-form segments).  The drag
+    that ends impacts is bisected between the last drag with impacts and the first without
+    (``bisection_steps`` halvings).
 
     Returns
     -------
@@ -185,18 +192,19 @@ def drag_modes(transmission: Transmission | None = None, drags: Sequence[float] 
         impacts never stop in the range) and ``configuration``.
     """
     tr = load_transmission() if transmission is None else transmission
-    kw = {"settle": settle_periods, "n": n_periods, "spp": samples_per_period}
-    rows = [_steady(tr, speed, pair, float(d), **kw) for d in drags]
-    out = {"configuration": tr.configuration, "drags": [float(d) for d in drags], "modes": [r.mode for r in rows],
-           "e1": [r.e1 for r in rows], "impacts_per_period": [r.impacts_per_period for r in rows]}
-    hit = [r.impacts_per_period > 0 for r in rows]
+    model = build_explorer(tr, speed, pair)
+    kw = {"settle": settle_periods, "n": n_periods}
+    rows = _steady(model, drags, **kw)
+    out = {"configuration": tr.configuration, "drags": [float(d) for d in drags], "modes": [r["mode"] for r in rows],
+           "e1": [r["e1"] for r in rows], "impacts_per_period": [r["impacts_per_period"] for r in rows]}
+    hit = [r["impacts_per_period"] > 0 for r in rows]
     stop = None
     if hit[0] and not all(hit):
         j = hit.index(False)
         lo, hi = float(drags[j - 1]), float(drags[j])
         for _ in range(bisection_steps):
             mid = 0.5 * (lo + hi)
-            if _steady(tr, speed, pair, mid, **kw).impacts_per_period > 0:
+            if _steady(model, [mid], **kw)[0]["impacts_per_period"] > 0:
                 lo = mid
             else:
                 hi = mid

@@ -38,6 +38,33 @@ def _keep(r) -> dict[str, Any]:
             "impacts_per_period": r.impacts_per_period}
 
 
+def batch_sweep(common: dict[str, Any], name: str, values: Any, fixed: dict[str, Any] | None = None) -> list[Any]:
+    """:func:`rattle.analysis.sweep.sweep` of the explorer over one parameter, on the batch path.
+
+    The same model and window as ``explore(**common, name=value, **fixed)`` for each value, evaluated by
+    :func:`rattle.analysis.maps.explore_batch` in one compiled pass (E1 integrated over the closed-form
+    segments, so without the sampling error of ``explore``'s grid; the same impacts and modes).  Returns
+    :class:`~rattle.analysis.sweep.SweepRow` with the values of :func:`_keep`; a failing point is a
+    ``"failed"`` row.
+    """
+    from rattle.analysis.maps import explore_batch
+    from rattle.analysis.sweep import SweepRow
+    from rattle.errors import RattleError
+
+    settings = [{**(fixed or {}), name: float(v)} for v in values]
+    res = explore_batch(common["model"], settings, settle_periods=common["settle_periods"],
+                        n_periods=common["n_periods"])
+    rows = []
+    for st, r in zip(settings, res, strict=True):
+        if isinstance(r, RattleError):
+            rows.append(SweepRow({name: st[name]}, status="failed", message=f"{type(r).__name__}: {r}"))
+        else:
+            rows.append(SweepRow({name: st[name]}, {"e1": r["e1"], "mode": r["mode"], "drive": r["n_drive"],
+                                                   "coast": r["n_coast"],
+                                                   "impacts_per_period": r["impacts_per_period"]}))
+    return rows
+
+
 def explorer_setting(settle_periods: int, n_periods: int, samples_per_period: int,
                      transmission=None) -> dict[str, Any]:
     """The common keyword arguments of the chapter's :func:`rattle.analysis.explorer.explore` calls (speed 1,
@@ -107,18 +134,17 @@ def drag_backlash_sweeps(common: dict[str, Any], n_drag: int, n_back: int,
                          vehicle: dict[str, Any] | None = None) -> dict[str, Any]:
     """Figs 5.4/5.5: E1 over drag 0-0.2 N·m at backlash 90/100/110 %, and over backlash 90-110 % at zero drag.
 
+    Every curve is one :func:`batch_sweep` (E1 integrated over the closed-form segments).
+
     The drag grid has ``n_drag`` uniform points over 0-0.2 N·m, the range of Fig 5.4.  With ``vehicle`` (the
     explorer setting of the vehicle configuration) the 100 % curve is also computed there (``drag_vehicle``).
     """
-    from rattle.analysis.explorer import explore
-    from rattle.analysis.sweep import sweep
-
     b0 = common["model"].defaults["backlash"]
     drags = np.linspace(0.0, 0.2, n_drag)
     backs = {"90 %": 0.9 * b0, "100 %": b0, "110 %": 1.1 * b0}
-    drag_rows = {k: sweep(explore, {"drag_torque": drags}, _keep, {**common, "backlash": b}) for k, b in backs.items()}
+    drag_rows = {k: batch_sweep(common, "drag_torque", drags, {"backlash": b}) for k, b in backs.items()}
     back_grid = np.linspace(0.9, 1.1, n_back) * b0
-    back_rows = sweep(explore, {"backlash": back_grid}, _keep, {**common, "drag_torque": 0.0})
+    back_rows = batch_sweep(common, "backlash", back_grid, {"drag_torque": 0.0})
     failed = [r for rows in (*drag_rows.values(), back_rows) for r in rows if r.status != "ok"]
     col = {k: np.array([r.values[k] for r in drag_rows["100 %"]]) for k in ("e1", "coast", "drive")}
     e1_nom, coast_nom = col["e1"], col["coast"]
@@ -132,7 +158,7 @@ def drag_backlash_sweeps(common: dict[str, Any], n_drag: int, n_back: int,
              if e1_nom[i + 1] > (1 + E1_SCATTER) * e1_nom[i]]
     veh, mono_veh = None, None
     if vehicle is not None:
-        veh = [r.values["e1"] for r in sweep(explore, {"drag_torque": drags}, _keep, vehicle)]
+        veh = [r.values["e1"] for r in batch_sweep(vehicle, "drag_torque", drags)]
         mono_veh = bool(np.all(np.diff(veh) <= E1_SCATTER * np.asarray(veh[:-1])))
     drag = {"drag_Nm": drags, "e1_100": e1_nom, "e1_90": [r.values["e1"] for r in drag_rows["90 %"]],
             "e1_110": [r.values["e1"] for r in drag_rows["110 %"]], "coast_100": coast_nom,
@@ -160,7 +186,6 @@ def five_drags(settings: dict[str, dict[str, Any]], bisection_steps: int = 12) -
         m = c["model"]
         out["records"][name] = drag_modes(m.transmission, THESIS_DRAGS, speed=m.speed, pair=m.pair,
                                           settle_periods=c["settle_periods"], n_periods=c["n_periods"],
-                                          samples_per_period=c["samples_per_period"],
                                           bisection_steps=bisection_steps)
         out["runs"][name] = [explore(**c, drag_torque=d) for d in THESIS_DRAGS]
     return out
