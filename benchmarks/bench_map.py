@@ -121,7 +121,19 @@ def main() -> int:
     cases = map_cases(tr, grid)
     evaluate_batch(tr, cases[:3])  # numba compile / cache load outside the timing
 
+    kernel = {"s": 0.0, "entries": 0}
+    real_kernel = batch_mod.bk.drive_window_batch
+
+    def timed_kernel(*a):
+        w = time.perf_counter()
+        out = real_kernel(*a)
+        kernel["s"] += time.perf_counter() - w
+        kernel["entries"] += int(out[3][-1])
+        return out
+
+    batch_mod.bk.drive_window_batch = timed_kernel
     rows_b, t_batch = _time_rows(lambda: evaluate_batch(tr, cases, method="batch"))
+    batch_mod.bk.drive_window_batch = real_kernel
     sub = cases[:: args.every]
     rows_e, t_expl = _time_rows(lambda: evaluate_batch(tr, sub, method="explore"))
     driven = [c for c in sub if c.torque_amplitude > 0]
@@ -150,12 +162,19 @@ def main() -> int:
         "impacts_and_modes_equal": bool(same_imp),
         "max_rel_e1_lsoda_vs_batch": max(sc_rel, default=0.0),
         "failed": sum(r["status"] != "ok" for r in rows_b),
+        "batch_breakdown_s": {"total": t_batch, "compiled_kernel": kernel["s"],
+                              "python_setup_and_rows": t_batch - kernel["s"]},
+        "contact_entries_per_case": kernel["entries"] / len(cases),
+        "kernel_us_per_case": 1e6 * kernel["s"] / len(cases),
     }
     print(f"rattle map benchmark, speed 1 of {tr.name}: {len(cases)} cases (numba: {batch_mod.COMPILED})")
     for k, v in cps.items():
         print(f"  {k:12s} {v:9.1f} cases/s  ({1e6 / v:8.1f} µs per case)")
     print(f"  ratio batch / explore {res['ratio_batch_over_explore']:.1f}x   batch / LSODA "
           f"{res['ratio_batch_over_scipy']:.1f}x")
+    print(f"  batch {t_batch:.2f} s: compiled kernel {kernel['s']:.2f} s ({res['kernel_us_per_case']:.1f} µs per case, "
+          f"{res['contact_entries_per_case']:.1f} contact entries, i.e. about twice as many switches, per case), "
+          f"Python setup, frequency responses and rows {t_batch - kernel['s']:.2f} s")
     print(f"  impacts and modes of batch and explore equal on {len(sub)} cases: {same_imp}")
     print(f"  E1, batch vs explore at 1024 samples/period: max {res['e1_batch_vs_explore_1024']['max_rel']:.2e}, "
           f"median {res['e1_batch_vs_explore_1024']['median_rel']:.2e} (explore's sampling error)")

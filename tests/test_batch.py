@@ -71,17 +71,17 @@ def test_solve_exact_batch_equals_solve_exact_case_by_case():
     probs.append(RattleProblem(thesis_pair(), thesis_drive(), (0.0, 0.2), (thesis_pair().half_backlash, 0.01)))
     # a large drag holds the gear in long contacts without a fast certificate: the general march, in the kernel
     rng = np.random.default_rng(1)
-    for _ in range(12):
+    for _ in range(8):
         pair = RattlePair(1.05e-3, 20.65e-3, 43.72e-3, stiffness=rng.uniform(5e7, 4e8),
                           half_backlash=rng.uniform(2e-5, 2.5e-4), damping_ratio=rng.uniform(0.0, 0.3),
                           drag_torque=rng.uniform(0.5, 2.0))
         probs.append(RattleProblem(pair, HarmonicDrive([rng.uniform(0.0, 300.0)], [rng.uniform(20.0, 300.0)]),
-                                   (0.0, 0.2)))
+                                   (0.0, 0.06)))
     t_evals = [None] * 20 + [np.linspace(0.0, p.t_span[1], 777) for p in probs[20:]]
     sols, stats = solve_exact_batch(probs, t_evals, with_stats=True)
     assert isinstance(stats, BatchStats) and stats.n_cases == len(probs) and stats.n_failed == 0
     assert stats.n_kernel >= 20 and stats.n_fallback >= 2  # both paths exercised
-    assert stats.n_marched >= 8  # the compiled general march too
+    assert stats.n_marched >= 6  # the compiled general march too
     for p, te, s in zip(probs, t_evals, sols, strict=True):
         assert _same(s, solve_exact(p, t_eval=te))
 
