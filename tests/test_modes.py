@@ -208,7 +208,10 @@ def test_bad_inputs():
 def test_classify_impacts_batch_gives_classify_impacts_labels():
     """The compiled batch rule against the reference on 400 random sequences (all four labels, windows of
     1 to 12 periods, impacts before, inside, after and exactly on the window edges)."""
+    from rattle.analysis import _modes_kernel, modes
     from rattle.analysis.modes import classify_impacts, classify_impacts_batch
+
+    assert _modes_kernel.PERIOD_RTOL == modes._PERIOD_RTOL
 
     rng = np.random.default_rng(5)
     ent, off, per, spans, ref = [], [0], [], [], []

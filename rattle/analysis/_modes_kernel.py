@@ -15,7 +15,7 @@ import numpy as np
 
 from rattle._jit import njit
 
-#: ``rattle.analysis.modes._PERIOD_RTOL``: relative tolerance on a period boundary.
+#: Relative tolerance on a period boundary, ``rattle.analysis.modes._PERIOD_RTOL`` (``tests/test_modes.py``).
 PERIOD_RTOL = 1e-9
 
 

@@ -78,7 +78,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rattle._validate import MAX_PERIODS, check_count, check_nonnegative, check_positive, check_real
-from rattle.analysis import _modes_kernel
 from rattle.conventions import COAST, DRIVE, REGION_NAMES
 from rattle.errors import ParameterError
 from rattle.solution import ContactEvent, Solution
@@ -100,7 +99,7 @@ MODE_LABELS = (NO_IMPACT, SINGLE_SIDED, DOUBLE_SIDED, IRREGULAR)
 
 
 #: Tolerance (in periods) when counting whole periods in a window.
-_PERIOD_RTOL = _modes_kernel.PERIOD_RTOL
+_PERIOD_RTOL = 1e-9  # relative tolerance on a period boundary (also rattle.analysis._modes_kernel.PERIOD_RTOL)
 
 
 def _check_int(name: str, value: object, lo: int) -> int:
@@ -470,6 +469,8 @@ def classify_impacts_batch(
         _window(float(per[i]), (float(spans[i, 0]), float(spans[i, 1])))
         raise ParameterError(f"periods[{i}]", float(per[i]), f"a period with 1 to {MAX_PERIODS} periods in t_span")
     n_per = k_f.astype(np.int64)
+    from rattle.analysis import _modes_kernel  # compiled on first use (numba is imported lazily)
+
     codes = _modes_kernel.classify_batch(ent, off, np.ascontiguousarray(spans[:, 0]), per, n_per,
                                          float(crit.cv_max), int(crit.max_subharmonic), int(crit.min_blocks),
                                          int(crit.min_impacts))
