@@ -386,3 +386,10 @@ def test_pinion_speed_inside_fig_2_13_axis_only_in_the_thesis_configuration(tr):
     veh = load_transmission(configuration="vehicle")
     sv = start_transient(veh, veh.excitation.initial_state, t_end=0.5, dt=1e-4)
     assert sv["omega_range"][1] > hi
+
+
+def test_table_2_1_passes_its_full_model_tolerance_on():
+    tr = load_transmission()
+    with pytest.raises(ParameterError) as info:  # checked by compare_speed before anything is solved
+        dcp.table_2_1(tr, speeds=(1,), settle_periods=0, n_periods=2, rtol=0.0)
+    assert info.value.name == "rtol"

@@ -759,6 +759,7 @@ def table_2_1(
     samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
     free_pairs: str = "reported",
     reuse: Table21 | None = None,
+    rtol: float = 1e-7,
 ) -> Table21:
     """Table 2.1 of Zhao (2002) with our models: decoupled and full E1 for every requested speed.
 
@@ -769,7 +770,7 @@ def table_2_1(
         Speeds (default all five).
     pairs : dict, optional
         ``speed -> pair`` reported; default :data:`THESIS_PAIRS` (speed 1 pair 2, speeds 2–5 pair 1).
-    settle_periods, n_periods, samples_per_period, free_pairs
+    settle_periods, n_periods, samples_per_period, free_pairs, rtol
         As in :func:`compare_speed`.
     reuse : Table21, optional
         A table of the same speeds and windows whose decoupled results are taken over
@@ -787,8 +788,8 @@ def table_2_1(
         raise ParameterError("speeds", speeds, "at least one speed")
     chosen = [check_study_pair(transmission, s, None if pairs is None else pairs.get(s)) for s in sps]  # all first
     check_choice("free_pairs", free_pairs, FREE_PAIRS)
-    rows = [compare_speed(transmission, sp, p, settle_periods, n_periods, samples_per_period, free_pairs=free_pairs,
-                          reuse=None if reuse is None else reuse.row(sp)) for sp, p in chosen]
+    rows = [compare_speed(transmission, sp, p, settle_periods, n_periods, samples_per_period, rtol=rtol,
+                          free_pairs=free_pairs, reuse=None if reuse is None else reuse.row(sp)) for sp, p in chosen]
     return Table21(tuple(rows))
 
 
