@@ -44,8 +44,8 @@ def batch_sweep(common: dict[str, Any], name: str, values: Any, fixed: dict[str,
     The same model and window as ``explore(**common, name=value, **fixed)`` for each value, evaluated by
     :func:`rattle.analysis.maps.explore_batch` in one compiled pass (E1 integrated over the closed-form
     segments, so without the sampling error of ``explore``'s grid; the same impacts and modes).  Returns
-    :class:`~rattle.analysis.sweep.SweepRow` with the values of :func:`_keep`; a failing point is a
-    ``"failed"`` row.
+    :class:`~rattle.analysis.sweep.SweepRow` with the values of ``_keep`` (e1, mode, drive, coast,
+    impacts_per_period); a failing point is a ``"failed"`` row.
     """
     from rattle.analysis.maps import explore_batch
     from rattle.analysis.sweep import SweepRow
