@@ -2,7 +2,7 @@
 
     python -m rattle map TRANSMISSION.toml --speeds 1,2,3,4,5 --engine-speed 800:4000:33 \\
         --torque-amplitude 0:80:9 --drag 0:0.2:5 [--backlash-scale 0.9:1.1:3] [--damping-ratio 0.05] \\
-        --out DIR [--workers N | --scheduler ADDRESS] [--method batch|explore]
+        --out DIR [--pairs P,Q] [--workers N | --scheduler ADDRESS] [--method batch|explore]
 
 Ranges are ``start:stop:count`` (inclusive), lists ``a,b,c`` or single values, in the units of the
 book's conventions page: engine speed in rpm at the crank (the firing frequency is the engine's
@@ -51,7 +51,8 @@ def cmd_map(args: argparse.Namespace) -> int:
     tr = load_transmission(args.transmission)
     grid = MapGrid(speeds=args.speeds, engine_speed_rpm=args.engine_speed, torque_amplitude=args.torque_amplitude,
                    drag_torque=args.drag, backlash_scale=args.backlash_scale,
-                   damping_ratio=(None,) if args.damping_ratio is None else args.damping_ratio)
+                   damping_ratio=(None,) if args.damping_ratio is None else args.damping_ratio,
+                   pairs=args.pairs)
     n = len(map_cases(tr, grid))
     executor, close = _executor(args)
     bar = None
@@ -90,6 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--drag", required=True, help="drag torque on the loose gear [N·m], e.g. 0:0.2:5")
     m.add_argument("--backlash-scale", default="1", help="factor on each pair's half backlash [-] (default 1)")
     m.add_argument("--damping-ratio", default=None, help="mesh damping ratio [-] (default: the file's)")
+    m.add_argument("--pairs", default=None, help="only these gear pairs, where unladen, e.g. 2,3 (default: all)")
     m.add_argument("--out", type=Path, required=True, help="output folder (created)")
     group = m.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, default=None, help="local dask.distributed cluster of N workers")
@@ -98,7 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--settle-periods", type=int, default=2, help="excitation periods skipped (default 2)")
     m.add_argument("--periods", type=int, default=6, help="excitation periods averaged (default 6)")
     m.add_argument("--samples-per-period", type=int, default=1024,
-                   help="uniform samples per period for E1 (default 1024)")
+                   help="uniform samples per period for E1 with --method explore (default 1024; the batch "
+                        "kernel integrates E1 without samples)")
     m.add_argument("--method", choices=("batch", "explore"), default="batch",
                    help="batch: the batch kernel (default); explore: the explorer case by case (reference)")
     m.add_argument("--quiet", action="store_true", help="no progress bar")

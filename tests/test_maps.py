@@ -161,3 +161,52 @@ def test_command_line_reports_bad_input_and_exits_1(tmp_path):
     for option in ("--speeds", "--engine-speed", "--torque-amplitude", "--drag", "--backlash-scale",
                    "--damping-ratio", "--out", "--workers", "--scheduler"):
         assert option in help_text
+
+
+def _rows(spec):
+    """Map rows from (speed, pair, rpm, amplitude, impacts_per_period, mode) tuples (other columns fixed)."""
+    out = []
+    for sp, pr, rpm, amp, imp, mode in spec:
+        row = {k: 0 for k in MAP_COLUMNS}
+        row.update(speed=sp, pair=pr, engine_speed_rpm=rpm, torque_amplitude=amp, drag_torque=0.05, backlash_scale=1.0,
+                   damping_ratio=0.05, e1=1.0 + imp, impacts_per_period=imp, mode=mode, status="ok")
+        out.append(row)
+    return maps.RattleMap(out, {})
+
+
+def test_map_statistics_and_share_table_count_what_they_say():
+    # column (1, 2, 800): the same impacts at both amplitudes; column (1, 2, 900): more impacts at 40 N·m
+    rmap = _rows([(1, 2, 800, 20, 1.0, "single-sided"), (1, 2, 800, 40, 1.0, "single-sided"),
+                  (1, 2, 900, 20, 1.0, "double-sided"), (1, 2, 900, 40, 3.0, "double-sided"),
+                  (1, 3, 800, 20, 0.0, "no impact"), (1, 3, 800, 40, 2.0, "double-sided")])
+    st = maps.map_statistics(rmap)
+    assert st["n_cases"] == 6 and st["share_with_impacts"] == 5 / 6
+    assert st["mode_shares"] == {"single-sided": 2 / 5, "double-sided": 3 / 5}
+    assert st["amplitude_independent"] == 1 / 2  # (1, 3, 800) has no impact at 20 N·m: not counted
+    table = maps.share_table_markdown({"a": rmap}).splitlines()
+    assert table[2:] == ["| 1 | 2 | 100% (double-sided) |", "| 1 | 3 | 50% (double-sided) |"]
+
+
+def test_grid_pairs_select_the_unladen_pairs_asked_for(tr_b):
+    g = MapGrid(speeds=(1, 2), engine_speed_rpm="800,900", torque_amplitude="40", drag_torque="0", pairs=(3,))
+    cases = map_cases(tr_b, g)
+    expect = sum(1 for s in (1, 2) for r in tr_b.speed(s).unladen if r.pair == 3) * 2
+    assert expect > 0 and len(cases) == expect and {c.pair for c in cases} == {3}
+    with pytest.raises(ParameterError, match="pairs"):
+        map_cases(tr_b, MapGrid(speeds=(1,), engine_speed_rpm="800", torque_amplitude="40", drag_torque="0",
+                                pairs=(99,)))
+
+
+def test_overview_and_boundary_figures_draw_one_panel_per_pair():
+    from rattle.viz.maps import plot_map_overview, plot_rattle_boundaries
+
+    spec = [(s, p, rpm, amp, float(rpm < 900 and amp > 10), "double-sided" if rpm < 900 else "no impact")
+            for s, pairs in ((1, (2, 3)), (2, (1,))) for p in pairs for rpm in (800, 900, 1000) for amp in (0, 20, 40)]
+    rmap = _rows(spec)
+    fig = plot_map_overview(rmap, title="test")
+    visible = [ax for ax in fig.axes if ax.get_visible() and ax.axison and ax.get_label() != "<colorbar>"]
+    assert len(visible) == 3  # speed 1: pairs 2 and 3; speed 2: pair 1 (its second slot switched off)
+    fig = plot_rattle_boundaries({"left": {"a": rmap}, "right": {"b": rmap, "c": rmap}}, 1, 2, mark=(850, 30))
+    assert len([ax for ax in fig.axes if ax.get_legend() is not None]) == 2
+    with pytest.raises(ParameterError, match="panels"):
+        plot_rattle_boundaries({"x": {"a": rmap}}, 3, 9)

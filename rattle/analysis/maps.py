@@ -50,9 +50,11 @@ __all__ = [
     "evaluate_batch",
     "explore_batch",
     "map_cases",
+    "map_statistics",
     "parse_values",
     "rattle_map",
     "read_map",
+    "share_table_markdown",
     "summary_markdown",
 ]
 
@@ -147,6 +149,8 @@ class MapGrid:
         Factors on each pair's half backlash [-] (> 0).
     damping_ratio : tuple of float or None
         Contact damping ratios of the unladen meshes [-] in ``[0, 1)``; None: the transmission's.
+    pairs : tuple of int or None
+        Only these gear pairs, where they are unladen (None: every unladen pair of each speed).
     """
 
     speeds: tuple[int, ...]
@@ -155,6 +159,7 @@ class MapGrid:
     drag_torque: tuple[float, ...]
     backlash_scale: tuple[float, ...] = (1.0,)
     damping_ratio: tuple[float | None, ...] = (None,)
+    pairs: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         def axis(name: str, values: Any, lo: float, lo_open: bool, unit: str) -> tuple[float, ...]:
@@ -174,6 +179,9 @@ class MapGrid:
             if any(v >= 1.0 for v in z):
                 raise ParameterError("damping_ratio", self.damping_ratio, "values in [0, 1)")
             object.__setattr__(self, "damping_ratio", z)
+        if self.pairs is not None:
+            pr = parse_values(self.pairs, "pairs", "-", lo=1, integer=True)
+            object.__setattr__(self, "pairs", tuple(int(v) for v in pr))
 
     @property
     def n_points(self) -> int:
@@ -207,14 +215,18 @@ def map_cases(transmission: Transmission, grid: MapGrid) -> list[MapCase]:
     """
     if not isinstance(transmission, Transmission):
         raise ParameterError("transmission", type(transmission).__name__, "a rattle.transmission.Transmission")
-    n_pairs = {s: len(transmission.speed(s).unladen) for s in grid.speeds}
-    total = sum(n_pairs.values()) * grid.n_points
+    roles = {s: [r for r in transmission.speed(s).unladen if grid.pairs is None or r.pair in grid.pairs]
+             for s in grid.speeds}
+    if grid.pairs is not None and not any(roles.values()):
+        raise ParameterError("pairs", grid.pairs, "pairs that are unladen in at least one of the speeds "
+                             f"{list(grid.speeds)}")
+    total = sum(len(v) for v in roles.values()) * grid.n_points
     if total > MAX_CASES:
         raise ParameterError("grid", f"{total} cases", f"at most {MAX_CASES} cases (pairs x operating points)")
     ex = transmission.excitation
     out = []
     for s in grid.speeds:
-        for role in transmission.speed(s).unladen:
+        for role in roles[s]:
             pair = transmission.pair(role.pair)
             zeta_default = transmission.mesh.damping_ratio
             for rpm, amp, drag, scale, zeta in itertools.product(grid.engine_speed_rpm, grid.torque_amplitude,
@@ -557,6 +569,57 @@ def summary_markdown(rmap: RattleMap, label: str) -> str:
         mtext = ", ".join(f"{m} ({n})" for m, n in sorted(modes.items(), key=lambda kv: -kv[1]))
         lines.append(f"| {s} | {p} | {len(rows)} | {hit / max(len(ok), 1):.0%} | "
                      f"{max(e1s, default=math.nan):.3g} | {mtext} | {len(rows) - len(ok)} |")
+    return "\n".join(lines)
+
+
+def map_statistics(rmap: RattleMap) -> dict[str, Any]:
+    """Summary numbers of a map (its rows with ``status = "ok"``).
+
+    Returns
+    -------
+    dict
+        ``n_cases``; ``share_with_impacts`` [-]; ``mode_shares`` (mode -> share of the cases with impacts);
+        ``amplitude_independent`` [-]: of the operating columns (speed, pair, engine speed, drag, backlash,
+        damping) with impacts at every torque amplitude > 0, the share whose impacts per period are the same
+        at every amplitude, a sign that the impacts are the loose gear settling onto a flank after the
+        centred start rather than rattle driven by the firing harmonic.
+    """
+    ok = [r for r in rmap.rows if r["status"] == "ok"]
+    hit = [r for r in ok if r["impacts_per_period"] > 0]
+    counts: dict[str, int] = {}
+    for r in hit:
+        counts[r["mode"]] = counts.get(r["mode"], 0) + 1
+    modes = {m: n / len(hit) for m, n in counts.items()}
+    cols: dict[tuple[Any, ...], list[float]] = {}
+    for r in ok:
+        if r["torque_amplitude"] > 0.0:
+            key = tuple(r[k] for k in ("speed", "pair", "engine_speed_rpm", "drag_torque", "backlash_scale",
+                                       "damping_ratio"))
+            cols.setdefault(key, []).append(r["impacts_per_period"])
+    rattling = [v for v in cols.values() if len(v) > 1 and min(v) > 0]
+    same = sum(1 for v in rattling if max(v) == min(v))
+    return {"n_cases": len(ok), "share_with_impacts": len(hit) / max(len(ok), 1), "mode_shares": modes,
+            "amplitude_independent": same / len(rattling) if rattling else 0.0}
+
+
+def share_table_markdown(maps_by_label: dict[str, RattleMap]) -> str:
+    """A Markdown table: per (speed, pair), the share of each map's operating points with impacts and its
+    commonest mode among them."""
+    labels = list(maps_by_label)
+    stats: dict[tuple[int, int], dict[str, str]] = {}
+    for label, rmap in maps_by_label.items():
+        groups: dict[tuple[int, int], list[dict[str, Any]]] = {}
+        for r in rmap.rows:
+            if r["status"] == "ok":
+                groups.setdefault((r["speed"], r["pair"]), []).append(r)
+        for key, rows in groups.items():
+            hit = [r["mode"] for r in rows if r["impacts_per_period"] > 0]
+            top = max(set(hit), key=hit.count) if hit else "–"
+            stats.setdefault(key, {})[label] = f"{len(hit) / len(rows):.0%} ({top})"
+    head = "| speed | pair | " + " | ".join(f"{lab}: with impacts (commonest mode)" for lab in labels) + " |"
+    lines = [head, "|---|---|" + "---|" * len(labels)]
+    for (sp, pr), row in sorted(stats.items()):
+        lines.append(f"| {sp} | {pr} | " + " | ".join(row.get(lab, "–") for lab in labels) + " |")
     return "\n".join(lines)
 
 
