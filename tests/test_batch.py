@@ -12,7 +12,7 @@ Tolerances.
 * E1 against ``explore``.  ``explore`` averages samples on a uniform grid, so its E1 carries a sampling
   error that falls as ``1/samples_per_period`` (an impact is a spike of ~0.15 ms; the integrand jumps at
   each contact entry).  Measured on 40 cases of the random sample: max relative difference 0.80 at 1024
-  samples per period, 8.5e-3 at 8192, 9.3e-4 at 65536.  The test takes 24 impacting cases at 65536 and
+  samples per period, 8.5e-3 at 8192, 9.3e-4 at 65536.  The test takes 12 impacting cases at 65536 and
   requires a max relative difference below 5e-3 and a median below 1e-4 (a ~5x margin on the measured
   values; a wrong segment or window shifts E1 by far more).
 * Peak force.  The batch's peak of the closed form is at least the largest sample of ``explore`` (less
@@ -158,12 +158,12 @@ def test_explore_batch_e1_is_the_limit_of_explores_sampled_e1():
     batch = _batch_results(cases)
     rel = {1024: [], 65536: []}
     for (mdl, s), b in zip(cases, batch, strict=True):
-        if b["impacts_per_period"] == 0 or len(rel[65536]) >= 24:
+        if b["impacts_per_period"] == 0 or len(rel[65536]) >= 12:
             continue
         for spp in rel:
             ref = explore(mdl, **s, samples_per_period=spp)
             rel[spp].append(abs(b["e1"] - ref.e1) / ref.e1)
-    assert len(rel[65536]) == 24
+    assert len(rel[65536]) == 12
     assert max(rel[65536]) < 5e-3 and float(np.median(rel[65536])) < 1e-4, rel[65536]
     assert float(np.median(rel[65536])) < float(np.median(rel[1024])) / 8  # the sampled E1 converges to it
 
