@@ -604,7 +604,7 @@ def map_statistics(rmap: RattleMap) -> dict[str, Any]:
 
 def share_table_markdown(maps_by_label: dict[str, RattleMap]) -> str:
     """A Markdown table: per (speed, pair), the share of each map's operating points with impacts and its
-    commonest mode among them."""
+    commonest mode among them (of equally common modes, the first in alphabetical order)."""
     labels = list(maps_by_label)
     stats: dict[tuple[int, int], dict[str, str]] = {}
     for label, rmap in maps_by_label.items():
@@ -614,7 +614,7 @@ def share_table_markdown(maps_by_label: dict[str, RattleMap]) -> str:
                 groups.setdefault((r["speed"], r["pair"]), []).append(r)
         for key, rows in groups.items():
             hit = [r["mode"] for r in rows if r["impacts_per_period"] > 0]
-            top = max(set(hit), key=hit.count) if hit else "–"
+            top = min(set(hit), key=lambda m: (-hit.count(m), m)) if hit else "–"  # ties: alphabetical
             stats.setdefault(key, {})[label] = f"{len(hit) / len(rows):.0%} ({top})"
     head = "| speed | pair | " + " | ".join(f"{lab}: with impacts (commonest mode)" for lab in labels) + " |"
     lines = [head, "|---|---|" + "---|" * len(labels)]
