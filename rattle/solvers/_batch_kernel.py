@@ -309,6 +309,14 @@ def window_moments(par, segs, n_seg, t_end, t_a, t_b, n_peak):
 
 
 @njit(cache=True)
+def doubled(a):
+    """A copy of the 2-D buffer ``a`` with twice the rows (the new rows uninitialised): output arrays grow."""
+    out = np.empty((2 * a.shape[0], a.shape[1]))
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
 def drive_window_batch(par, st0, win, n_peak, seg_cap, ev_cap):
     """Solve every case (rows of ``par``/``st0``) and reduce it over its window ``win[i] = (t_a, t_b)``.
 
@@ -333,12 +341,7 @@ def drive_window_batch(par, st0, win, n_peak, seg_cap, ev_cap):
             s = run_case(par[i], st, segs, ev)
             if s != 6:
                 break
-            new_s = np.empty((2 * segs.shape[0], 6))
-            new_s[: segs.shape[0]] = segs
-            segs = new_s
-            new_e = np.empty((2 * ev.shape[0], 4))
-            new_e[: ev.shape[0]] = ev
-            ev = new_e
+            segs, ev = doubled(segs), doubled(ev)
         status[i] = s
         if s != 0:
             ent_off[i + 1] = n_ent
@@ -347,10 +350,8 @@ def drive_window_batch(par, st0, win, n_peak, seg_cap, ev_cap):
         t_a, t_b = win[i, 0], win[i, 1]
         m1, m2, pk = window_moments(par[i], segs, n_seg, par[i, 11], t_a, t_b, n_peak)
         mom[i, 0], mom[i, 1], mom[i, 2] = m1, m2, pk
-        if n_ent + n_ev > ent.shape[0]:
-            new_ent = np.empty((2 * (n_ent + n_ev), 2))
-            new_ent[:n_ent] = ent[:n_ent]
-            ent = new_ent
+        while n_ent + n_ev > ent.shape[0]:
+            ent = doubled(ent)
         for k in range(n_ev):
             if ev[k, 2] != 0.0:
                 te, sd = ev[k, 0], ev[k, 1]

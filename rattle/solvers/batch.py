@@ -78,12 +78,7 @@ def _drive_batch(par, st0, seg_cap, ev_cap):  # pragma: no cover - compiled (cov
             if s != 6:
                 break
             # output full: grow the shared buffers and resume (the state counts rows from s0, e0)
-            new_s = np.empty((2 * segs.shape[0], 6))
-            new_s[: segs.shape[0]] = segs
-            segs = new_s
-            new_e = np.empty((2 * ev.shape[0], 4))
-            new_e[: ev.shape[0]] = ev
-            ev = new_e
+            segs, ev = bk.doubled(segs), bk.doubled(ev)
         status[i] = s
         n_march[i] = int(st[bk.N_STATE - 2]) + int(st[bk.N_STATE - 1])
         if s == 0:
