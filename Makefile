@@ -13,6 +13,8 @@ $(STAMP): environment.txt pyproject.toml
 	$(VPY) -m pip install --quiet -r environment.txt
 	$(VPY) -m pip install --quiet --no-deps --no-build-isolation -e . || $(VPY) -m pip install --quiet --no-deps -e .
 	$(VPY) -m pip check
+	$(VPY) tools/warm_kernels.py
+	$(VPY) tools/vendor_assets.py > /dev/null || echo "[env] page assets not fetched (npm?): the first book build retries"
 	touch $(STAMP)
 
 env: $(STAMP)
@@ -25,12 +27,12 @@ book: $(STAMP)
 book-ci: $(STAMP)
 	env -u MPLBACKEND $(VPY) tools/book.py --mode ci --root _build/ci
 
-## test: lint + the whole test suite (a CI-setting book build, its regression, a second regression run with
-## RATTLE_PERTURB=1e-12, the headless-Chromium check), then the exact-solver tests with numba's JIT off
+## test: lint + the whole test suite: the unit tests, a CI-setting book build and its regression, a second
+## regression run with RATTLE_PERTURB=1e-12, the headless-Chromium check, and the exact-solver tests with
+## numba's JIT off (NUMBA_DISABLE_JIT=1); the runs go side by side in the background (tests/conftest.py)
 test: $(STAMP)
 	$(VPY) -m ruff check rattle tests tools benchmarks
-	env -u MPLBACKEND $(VPY) -m pytest
-	NUMBA_DISABLE_JIT=1 $(VPY) -m pytest -q -p no:cacheprovider tests/test_exact.py
+	env -u MPLBACKEND OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(VPY) -m pytest
 
 lint: $(STAMP)
 	$(VPY) -m ruff check rattle tests tools benchmarks

@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import threading
 from pathlib import Path
 
-import matplotlib
-import pytest
+#: One BLAS/OpenMP thread per process (unless set): the suite runs several processes side by side on few
+#: cores, where a second BLAS thread only spins (4 CI-setting runs of ch4_nt350 on 2 cores: 13 % less CPU).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import matplotlib  # noqa: E402
+import pytest  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -33,23 +39,49 @@ def _perturbed_command() -> list[str]:
             str(PERTURBED_ROOT / "results"), "--perturb", "1e-12", "--seed", str(SUITE_SEED)]
 
 
-#: The line of ``tools/book.py``'s output that says every notebook of the CI build has run (Sphinx is next).
-NOTEBOOKS_DONE = "[book] running jupyter-book"
+def _nojit_command() -> list[str]:
+    return [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(REPO / "tests" / "test_exact.py")]
+
+
+#: Unit-test files that a whole-suite session runs in a second pytest process (``unit_b`` in :data:`RUNS`),
+#: side by side with this one: the unit tests are otherwise one serial chain, the longest in the session on
+#: two cores.  The heaviest files (dask and command-line subprocesses, the dashboard, the 5-speed pipelines);
+#: none needs a book run.  ``tests/test_suite_parts.py`` reports the second process's outcome.
+PART_B_FILES = ("test_maps.py", "test_decoupling.py", "test_app.py", "test_baseline.py", "test_properties.py",
+                "test_table_runs.py", "test_full.py", "test_fet_symbolic.py", "test_batch.py",
+                "test_periodic_studies.py")
+
+
+def _part_b_command() -> list[str]:
+    return [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--durations=5",
+            *(str(REPO / "tests" / f) for f in PART_B_FILES)]
+
+
+#: The session's background runs: command, extra environment, niceness.  All run side by side from the
+#: start of the session, beside the unit tests, so that no core idles while any of them has work.  The
+#: perturbed run is niced (its kernels inherit it): it fills the cores the CI build and the unit tests leave
+#: (measured on 2 cores: 411 s with it niced, 504 s without; the CI build niced too was slower still).
+RUNS = {
+    "book": (_book_command, {}, 0),
+    "perturbed": (_perturbed_command, {}, 10),
+    "nojit": (_nojit_command, {"NUMBA_DISABLE_JIT": "1"}, 0),
+    "unit_b": (_part_b_command, {}, 0),
+}
 
 
 class _Background:
-    """The session's two book runs (the CI build, then the perturbed run) in background threads.
+    """The session's background runs (:data:`RUNS`: the CI build, the perturbed run, the exact-solver tests
+    without numba's JIT), side by side in background threads.
 
-    The CI build starts as soon as the tests are collected, while the unit tests run; the perturbed run
-    starts when the CI build's notebooks are done, so its notebooks overlap the CI build's Sphinx step (and
-    the numba cache the CI build wrote is there to load).  The tests that need them are moved to the end of
-    the session; a fixture waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing results instead.
+    All start at the beginning of the session when it runs the whole suite (:func:`pytest_configure`),
+    otherwise as soon as the tests are collected, while the unit tests run.  The tests that need them are
+    moved to the end of the session; a fixture waits for its run.  ``RATTLE_REUSE_BOOK=1`` reuses existing
+    book results instead.
     """
 
     def __init__(self) -> None:
-        self.done = {"book": threading.Event(), "perturbed": threading.Event()}
-        self.notebooks_done = threading.Event()  # the CI build's notebooks have run
-        self.result: dict[str, subprocess.CompletedProcess | None] = {"book": None, "perturbed": None}
+        self.done = {name: threading.Event() for name in RUNS}
+        self.result: dict[str, subprocess.CompletedProcess | None] = dict.fromkeys(RUNS)
         self.threads: dict[str, threading.Thread] = {}
         self.procs: dict[str, subprocess.Popen] = {}
         self.stopped = False
@@ -57,7 +89,6 @@ class _Background:
     def stop(self) -> None:
         """Stop the runs still going when the session ends early (``-x``, Ctrl-C): no orphaned build."""
         self.stopped = True
-        self.notebooks_done.set()
         for proc in list(self.procs.values()):
             if proc.poll() is None:
                 proc.terminate()
@@ -66,50 +97,81 @@ class _Background:
                 except subprocess.TimeoutExpired:
                     proc.kill()
 
-    def _run(self, name: str, after_book_notebooks: bool) -> None:
-        if after_book_notebooks:
-            self.notebooks_done.wait()
+    def _run(self, name: str) -> None:
         if not self.stopped:
-            env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
-            cmd = _book_command() if name == "book" else _perturbed_command()
-            proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            command, extra, niceness = RUNS[name]
+            env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | extra
+            cmd = command()
+            nice = shutil.which("nice") if niceness else None
+            argv = [nice, "-n", str(niceness), *cmd] if nice else cmd
+            proc = subprocess.Popen(argv, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                     text=True)
             self.procs[name] = proc
             err_lines: list[str] = []
             drain = threading.Thread(target=lambda: err_lines.extend(proc.stderr), daemon=True)
             drain.start()
-            out_lines = []
-            for line in proc.stdout:
-                out_lines.append(line)
-                if name == "book" and line.startswith(NOTEBOOKS_DONE):
-                    self.notebooks_done.set()
+            out = proc.stdout.read()
             proc.wait()
             drain.join()
-            self.result[name] = subprocess.CompletedProcess(cmd, proc.returncode, "".join(out_lines),
-                                                            "".join(err_lines))
-        if name == "book":
-            self.notebooks_done.set()  # also when the build failed before its Sphinx step
+            self.result[name] = subprocess.CompletedProcess(cmd, proc.returncode, out, "".join(err_lines))
         self.done[name].set()
 
     def start(self, runs: list[str]) -> None:
         for name in runs:
             if name not in self.threads:
-                chained = name == "perturbed" and "book" in runs
-                self.threads[name] = threading.Thread(target=self._run, args=(name, chained), name=f"{name}-run",
+                self.threads[name] = threading.Thread(target=self._run, args=(name,), name=f"{name}-run",
                                                       daemon=True)
                 self.threads[name].start()
 
-    def wait(self, name: str) -> None:
+    def wait(self, name: str, fail: bool = True) -> None:
         if name not in self.threads:  # not started at collection (e.g. a single test run directly): run it now
             self.start([name])
         self.done[name].wait()
         proc = self.result[name]
-        if proc is not None and proc.returncode != 0:
+        if fail and proc is not None and proc.returncode != 0:
             pytest.fail(f"{name} run failed (rc={proc.returncode}):\n{proc.stdout[-5000:]}\n{proc.stderr[-5000:]}")
 
 
 _BACKGROUND = _Background()
 _REUSE = bool(os.environ.get("RATTLE_REUSE_BOOK"))
+
+
+def _runs_whole_suite(config) -> bool:
+    """True when this session runs every test: no paths other than ``tests``, no ``-k``/``-m``/``--lf``/``--co``."""
+    opt = config.option
+    if getattr(opt, "keyword", "") or getattr(opt, "markexpr", "") or getattr(opt, "lf", False) \
+            or getattr(opt, "collectonly", False) or getattr(opt, "deselect", None):
+        return False
+    tests_dir = (REPO / "tests").resolve()
+    args = [Path(a.split("::")[0]) for a in config.args] or [tests_dir]
+    return all((Path(config.invocation_params.dir) / a).resolve() in (tests_dir, REPO) for a in args)
+
+
+#: True when this session runs the whole suite and has handed :data:`PART_B_FILES` to a second process.
+_SPLIT = {"on": False}
+
+
+def pytest_configure(config) -> None:
+    """Start the background runs now when the whole suite runs: collection takes ~10 s of one core."""
+    if _runs_whole_suite(config) and not hasattr(config, "workerinput"):
+        _SPLIT["on"] = True
+        _BACKGROUND.start(["nojit", "unit_b"] if _REUSE else list(RUNS))
+
+
+def pytest_ignore_collect(collection_path, config):
+    """In a split whole-suite session, the second process runs :data:`PART_B_FILES`; this one skips them."""
+    if _SPLIT["on"] and collection_path.name in PART_B_FILES and collection_path.parent == REPO / "tests":
+        return True
+    return None
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    """The second unit-test process's own summary line, under this session's."""
+    proc = _BACKGROUND.result.get("unit_b")
+    if proc is not None:
+        lines = [line for line in proc.stdout.splitlines() if " passed" in line or " failed" in line]
+        terminalreporter.write_line(f"second unit-test process ({len(PART_B_FILES)} files): "
+                                    + (lines[-1].strip("= ") if lines else f"rc={proc.returncode}"))
 
 
 @pytest.hookimpl(trylast=True)
@@ -120,11 +182,11 @@ def pytest_collection_modifyitems(session, config, items) -> None:
 
     pert = [i for i in items if needs(i, "perturbed_results")]
     book = [i for i in items if needs(i, "book_build") and i not in pert]
-    rest = [i for i in items if i not in book and i not in pert]
-    items[:] = rest + book + pert
-    runs = [name for name, sel in (("book", book), ("perturbed", pert)) if sel]
-    if runs and not _REUSE:
-        _BACKGROUND.start(runs)
+    nojit = [i for i in items if needs(i, "exact_tests_without_jit") or needs(i, "unit_tests_part_b")]
+    rest = [i for i in items if i not in book and i not in pert and i not in nojit]
+    items[:] = rest + book + nojit + pert  # the book tests first: the other runs may still be going
+    runs = [] if _REUSE else [name for name, sel in (("book", book), ("perturbed", pert)) if sel]
+    _BACKGROUND.start(runs + (["nojit"] if nojit else []))
 
 
 def pytest_sessionfinish(session, exitstatus) -> None:
@@ -157,6 +219,26 @@ def perturbed_results() -> Path:
     if not (_REUSE and out.exists()):
         _BACKGROUND.wait("perturbed")
     return out
+
+
+@pytest.fixture(scope="session")
+def exact_tests_without_jit() -> subprocess.CompletedProcess:
+    """``NUMBA_DISABLE_JIT=1 pytest tests/test_exact.py``, run in the background from the start of the session.
+
+    The compiled kernels are plain Python functions; with the JIT off they run as such and must give the
+    same results (the portability check of the optional accelerator).
+    """
+    _BACKGROUND.wait("nojit", fail=False)
+    return _BACKGROUND.result["nojit"]
+
+
+@pytest.fixture(scope="session")
+def unit_tests_part_b() -> subprocess.CompletedProcess:
+    """The second unit-test process of a split whole-suite session (:data:`PART_B_FILES`); skips otherwise."""
+    if not _SPLIT["on"]:
+        pytest.skip("the suite is not split (not a whole-suite session): those files run in this process")
+    _BACKGROUND.wait("unit_b", fail=False)
+    return _BACKGROUND.result["unit_b"]
 
 
 @pytest.fixture(scope="session")

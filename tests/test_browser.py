@@ -100,10 +100,17 @@ class Page:
     png: Path | None = None
     run: browser.PageRun | None = None
     error: str | None = None
+    _visible: str | None = dataclasses.field(default=None, repr=False)
 
     def main(self, soup):
         """The page's own content (sphinx-book-theme's article), else <main>, else <body>."""
         return soup.select_one("article.bd-article") or soup.select_one("main") or soup.body or soup
+
+    def visible_main_text(self) -> str:
+        """:func:`_visible_text` of the rendered page's own content (computed once: the API page is large)."""
+        if self._visible is None:
+            self._visible = _visible_text(self.main(self.dom))
+        return self._visible
 
 
 def _soup(text: str):
@@ -189,7 +196,10 @@ def _local_target(page_file: Path, ref: str) -> tuple[Path, str] | None:
 
 @cache
 def _ids(html_file: Path) -> frozenset[str]:
-    soup = _soup(html_file.read_text(encoding="utf-8", errors="replace"))
+    return _ids_of(_soup(html_file.read_text(encoding="utf-8", errors="replace")))
+
+
+def _ids_of(soup) -> frozenset[str]:
     ids = {tag["id"] for tag in soup.find_all(id=True)}
     ids |= {tag["name"] for tag in soup.find_all("a", attrs={"name": True})}
     return frozenset(ids)
@@ -327,7 +337,7 @@ def test_math_is_typeset(page: Page):
         assert not untypeset, f"{len(untypeset)} math elements not typeset, e.g. {untypeset[0].get_text()[:80]!r}"
         errors = main.select("mjx-merror, [data-mjx-error]")
         assert not errors, f"MathJax errors: {[e.get('data-mjx-error') or e.get_text()[:80] for e in errors]}"
-    raw = _RAW_MATH_RE.findall(_visible_text(main))
+    raw = _RAW_MATH_RE.findall(page.visible_main_text())
     assert not raw, f"raw math delimiters left in the rendered text: {raw[:5]}"
 
 
@@ -352,6 +362,7 @@ def test_page_is_not_blank(page: Page):
 @_params()
 def test_internal_links_resolve(page: Page):
     bad = []
+    own_ids = _ids_of(page.static)  # the page's own anchors, from the soup already parsed
     refs = [("a", a.get("href")) for a in page.static.find_all("a", href=True)]
     refs += [("link", t.get("href")) for t in page.static.find_all("link", href=True)]
     refs += [(t.name, t.get("src")) for t in page.static.find_all(["script", "img", "iframe", "source"], src=True)]
@@ -362,7 +373,8 @@ def test_internal_links_resolve(page: Page):
         path, fragment = target
         if not path.is_file():
             bad.append(f"<{tag}> {ref!r} -> {path} (missing)")
-        elif fragment and path.suffix == ".html" and fragment not in _ids(path):
+        elif fragment and path.suffix == ".html" and fragment not in (
+                own_ids if path in (page.html_file, page.html_file.resolve()) else _ids(path)):
             bad.append(f"<{tag}> {ref!r} -> no id {fragment!r} in {path.name}")
     assert not bad, f"{len(bad)} broken relative references:\n  " + "\n  ".join(bad[:20])
 
@@ -454,5 +466,5 @@ def test_tables_are_rendered(page: Page, built_book):
     n_html = len(main.select("table"))
     n_src = emitted_tables(stage, page.docname)
     assert n_html >= n_src, f"{page.docname}: {n_src} Markdown tables emitted, {n_html} <table> elements rendered"
-    raw = RAW_TABLE_TEXT_RE.findall(_visible_text(main))
+    raw = RAW_TABLE_TEXT_RE.findall(page.visible_main_text())
     assert not raw, f"{page.docname}: raw table markup in the rendered text: {raw[:3]}"

@@ -114,6 +114,30 @@ def short_speed1(tr):
                          exact_samples_per_period=2048, free_pairs="all")
 
 
+def test_a_vehicle_variant_at_fewer_speeds_shows_dashes_and_says_so(short_speed1):
+    """The cheap setting runs the vehicle configuration at speed 1 only: its other cells are dashes, not errors."""
+    import dataclasses
+
+    import matplotlib.pyplot as plt
+
+    from rattle.thesis.decoupling import Table21
+    from rattle.thesis.decoupling_page import table_2_1_discussion, table_2_1_markdown
+    from rattle.thesis.figures_decoupling import plot_table_2_1
+
+    two = Table21((short_speed1, dataclasses.replace(short_speed1, speed=2)))
+    one = Table21((short_speed1,))
+    tabs = {"reported": two, "all": two, "vehicle": one}
+    first, _ = table_2_1_markdown(tabs, settle_periods=0, n_periods=2)
+    speed2 = next(line for line in first.splitlines() if line.startswith("| 2, "))
+    assert speed2.rstrip(" |").endswith("— | —")
+    assert "speed 1 only" in first
+    assert "this setting runs speed 1 only" in table_2_1_discussion(tabs, "ci", 2)
+    fig, _ = plot_table_2_1(two, {"vehicle config": one})  # the marker sits at speed 1's position
+    marker_x = [line.get_xdata()[0] for line in fig.axes[0].lines if len(line.get_xdata()) == 1]
+    assert marker_x and all(x < 1.0 for x in marker_x)
+    plt.close(fig)
+
+
 def test_reuse_takes_over_the_decoupled_results(tr, short_speed1):
     """The thesis structure (one free pair) reusing the all-pairs run: same decoupled numbers, own full model."""
     r = compare_speed(tr, 1, settle_periods=0, n_periods=2, samples_per_period=4096, exact_samples_per_period=2048,

@@ -14,7 +14,7 @@ from rattle.transmission.load import load_transmission
 @pytest.fixture(scope="module")
 def runs():
     tr = load_transmission()
-    return {"a": dict(transmission=tr, speeds=(4,), settle_periods=1, n_periods=2)}
+    return {"a": dict(transmission=tr, speeds=(4,), settle_periods=0, n_periods=2)}
 
 
 def test_a_process_pool_gives_the_sequential_tables(runs):

@@ -83,6 +83,27 @@ def test_add_merges_nested_keys_and_glue_names_are_unique(tmp_path):
     assert fmt_value(0.25, ".0%") == "25%" and fmt_value(True) == "True"
 
 
+@pytest.mark.parametrize("page_figures", ["1", "0"])
+def test_figure_writes_the_regression_png_and_glues_a_page_rendering_unless_switched_off(
+        tmp_path, monkeypatch, page_figures):
+    import matplotlib.pyplot as plt
+    from IPython.display import Image
+
+    monkeypatch.setenv("RATTLE_PAGE_FIGURES", page_figures)
+    ch = Chapter("demo", tmp_path, mode="ci")
+    fig, ax = plt.subplots(figsize=(2, 1))
+    ax.plot([0, 1], [0, 1])
+    ch.figure(fig, "line", glue=True)
+    assert (tmp_path / "line.png").stat().st_size > 0  # the regression PNG either way
+    assert not plt.fignum_exists(fig.number)  # closed either way
+    if page_figures == "1":
+        assert isinstance(ch.glued["line"], Image) and ch.glued["line"].data[:8] == b"\x89PNG\r\n\x1a\n"
+    else:
+        assert ch.glued["line"] is None
+    with pytest.raises(ValueError, match="used twice"):
+        ch.figure(plt.subplots()[0], "line", glue=True)
+
+
 def test_kinds_give_their_verdicts(tmp_path):
     ch = Chapter("nb", tmp_path)
     assert ch.result("Fig 2.1", ours=5, computed="c", test="t", holds=False).row.verdict == "shown"

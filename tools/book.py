@@ -307,8 +307,9 @@ def main(argv: list[str] | None = None) -> int:
         execute_notebook(args.execute_one, args.mode, args.results, args.stage)
         return 0
     if args.results_only is not None:
-        extra = {} if args.perturb is None else {"RATTLE_PERTURB": repr(args.perturb),
-                                                 "RATTLE_PERTURB_SEED": str(args.seed)}
+        extra = {"RATTLE_PAGE_FIGURES": "0"}  # no pages: the regression PNGs only (rattle.thesis.chapter)
+        if args.perturb is not None:
+            extra.update(RATTLE_PERTURB=repr(args.perturb), RATTLE_PERTURB_SEED=str(args.seed))
         out = args.results_only.resolve()
         execute_notebooks(toc_notebooks(), args.mode, out, None, jobs=args.jobs, extra_env=extra)
         print(f"[book] results in {out}")

@@ -32,6 +32,7 @@ Examples
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from numbers import Real
 from pathlib import Path
@@ -43,6 +44,16 @@ from rattle.thesis.report import Report
 
 #: The two settings of every chapter notebook: the book's, and the cheap one of the regression suite.
 MODES = ("full", "ci")
+
+#: Environment variable that switches the page renderings of glued figures off (``0``): set by
+#: ``tools/book.py --results-only`` (the perturbed regression runs), which build no pages.  The regression
+#: PNGs are written either way.
+ENV_PAGE_FIGURES = "RATTLE_PAGE_FIGURES"
+
+
+def page_figures_wanted() -> bool:
+    """False when :data:`ENV_PAGE_FIGURES` is ``0``: no page will show the glued figures."""
+    return os.environ.get(ENV_PAGE_FIGURES, "1").strip() != "0"
 
 
 @dataclass(frozen=True)
@@ -135,11 +146,20 @@ class Chapter:
         The regression suite compares that file.  With ``glue=True`` the figure is also glued under
         ``name`` at :attr:`PAGE_DPI` for a numbered, captioned ``{glue:figure}`` in the chapter's prose,
         and closed (so the cell shows nothing); otherwise the notebook shows it at the end of the cell.
+        With ``RATTLE_PAGE_FIGURES=0`` (:data:`ENV_PAGE_FIGURES`) the page rendering is skipped: the name is
+        reserved and the figure closed, but nothing is glued.
         """
         if isinstance(fig, tuple):
             fig = fig[0]
         self.report.figure(fig, name)
-        if glue:
+        if glue and not page_figures_wanted():
+            import matplotlib.pyplot as plt
+
+            if name in self.glued:
+                raise ValueError(f"glue key {name!r} used twice in {self.notebook}")
+            self.glued[name] = None
+            plt.close(fig)
+        elif glue:
             # glued as PNG bytes, so the page gets the figure whatever matplotlib backend the kernel has
             # (a figure object is only rendered where the inline backend registered its formatter)
             import io

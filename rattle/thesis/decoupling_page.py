@@ -286,6 +286,11 @@ def _pm(r, key: str = "decoupled") -> str:
     return f"{r.ratio('uniform', key):.3f} ± {r.ratio_se(key):.3f}"
 
 
+def _row_or_none(table, speed: int):
+    """The row of ``speed`` in ``table``, or None when the table has none (a variant run at fewer speeds)."""
+    return next((r for r in table.rows if r.speed == speed), None)
+
+
 def table_2_1_markdown(tabs: dict, settle_periods: int, n_periods: int) -> tuple[str, str]:
     """Table 2.1 side by side (thesis; ours with one free pair, all pairs free, vehicle configuration) and the
     mechanism table of the thesis structure."""
@@ -296,15 +301,18 @@ def table_2_1_markdown(tabs: dict, settle_periods: int, n_periods: int) -> tuple
     a0, v0 = alp.rows[0], veh.rows[0]
     window = (f"One free pair: {r0.n_periods} periods of {r0.period * 1e3:.1f} ms averaged after {settle_periods} "
               f"(t = {r0.window[0]:.3f} to {r0.window[1]:.3f} s); all pairs free: {a0.n_periods} periods; vehicle "
-              f"configuration: {v0.n_periods} periods. ± one batch-means standard error; E1 by the uniform "
+              f"configuration: {v0.n_periods} periods" + ("" if len(veh.rows) == len(rep.rows) else
+              f", speed{'s' if len(veh.rows) > 1 else ''} {', '.join(str(r.speed) for r in veh.rows)} only") + ". "
+              "± one batch-means standard error; E1 by the uniform "
               "(time-weighted) evaluation; decoupled = baseline + LSODA SDOF.")
     rows = []
     for r in rep.rows:
         th = THESIS_TABLE_2_1[r.speed]
-        a, v = alp.row(r.speed), veh.row(r.speed)
+        a, v = alp.row(r.speed), _row_or_none(veh, r.speed)
+        vehicle = ["—", "—"] if v is None else [f"{v.value('decoupled'):.3g} / {v.value('full'):.3g}", _pm(v)]
         rows.append([f"{r.speed}, {r.pair}", f"{th[1]:.4f} / {th[2]:.4f}", f"{th[3]:.4f}",
                      f"{r.value('decoupled'):.3g} / {r.value('full'):.3g}", f"**{_pm(r)}**",
-                     f"{a.value('full'):.3g}", _pm(a), f"{v.value('decoupled'):.3g} / {v.value('full'):.3g}", _pm(v)])
+                     f"{a.value('full'):.3g}", _pm(a), *vehicle])
     first = _md(["speed, pair", "Zhao (2002) E1 dec / full", "Zhao ratio", "ours, one free pair: E1 dec / full",
                  "ratio", "all pairs free: E1 full", "ratio", "vehicle config: E1 dec / full", "ratio"], rows)
     rows = []
@@ -364,8 +372,11 @@ def table_2_1_discussion(tabs: dict, mode: str, n_periods: int) -> str:
         "read, and the one our ledger rows use.")
     v1 = veh.row(1)
     txt.append(
-        f"**Vehicle configuration.** With the vehicle on the output shaft the ratios are "
-        f"{join(f'{r.ratio():.3f}' for r in veh.rows)} and E1 of speed 1 is {v1.value('full'):.0f}: the flywheel "
+        "**Vehicle configuration.** With the vehicle on the output shaft the ratio"
+        + (f"s are {join(f'{r.ratio():.3f}' for r in veh.rows)}" if len(veh.rows) > 1 else f" is {v1.ratio():.3f}")
+        + ("" if len(veh.rows) == len(rep.rows) else
+           f" (this setting runs speed{'s' if len(veh.rows) > 1 else ''} {join(str(r.speed) for r in veh.rows)} only)")
+        + f" and E1 of speed 1 is {v1.value('full'):.0f}: the flywheel "
         + ("barely moves" if v1.flywheel_amplitude < 0.2 * r1.flywheel_amplitude else "moves")
         + f" (acceleration amplitude {v1.flywheel_amplitude:.1f} rad/s² against "
         f"{r1.flywheel_amplitude:.0f} in the thesis configuration)"
@@ -417,7 +428,8 @@ def record_table_2_1(ch, tabs: dict, settle_periods: int, n_periods: int) -> Non
     ch.glue("t21_spread", float(np.ptp(ratios["reported"])), ".3f")
     ch.glue("t21_thesis_spread", float(np.ptp(thesis_ratios)), ".3f")
     for r, q, s in zip(rep.rows, ratios["reported"], ses["reported"], strict=True):
-        a, v = tabs["all"].row(r.speed), tabs["vehicle"].row(r.speed)
+        a, v = tabs["all"].row(r.speed), _row_or_none(tabs["vehicle"], r.speed)
+        vehicle = "" if v is None else f"; vehicle config {v.ratio():.3f} ± {v.ratio_se():.3f}"
         higher = (q - 1.0) / s > 2.0
         ch.result("Table 2.1", ours=float(q), fmt=".3f", glue=f"t21_ratio{r.speed}", level=f"ratio_speed{r.speed}",
                   computed=(f"speed {r.speed}, pair {r.pair}: E1 (uniform) decoupled (baseline + LSODA SDOF) over full "
@@ -425,8 +437,7 @@ def record_table_2_1(ch, tabs: dict, settle_periods: int, n_periods: int) -> Non
                   test=(f"decoupled above full by > 2 SE: {higher} (partly: above 1 but not resolved); ratio "
                         f"against the thesis's {THESIS_TABLE_2_1[r.speed][3]:.4f} (within 5 %; partly 10 %)"),
                   holds=higher, partly=bool(q > 1.0),
-                  ours_text=(f"{q:.3f} ± {s:.3f} (all pairs free {a.ratio():.3f} ± {a.ratio_se():.3f}; vehicle config "
-                             f"{v.ratio():.3f} ± {v.ratio_se():.3f})"))
+                  ours_text=f"{q:.3f} ± {s:.3f} (all pairs free {a.ratio():.3f} ± {a.ratio_se():.3f}{vehicle})")
     r1 = rep.row(1)
     ch.result("Table 2.1", ours=r1.value("decoupled"), fmt=".3g", glue="t21_e1", level="e1_speed1",
               computed="E1 (uniform) of speed 1, pair 2, decoupled model", test="level against the thesis's 0.8741 "

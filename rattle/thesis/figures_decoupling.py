@@ -169,8 +169,8 @@ def plot_table_2_1(table: Table21, others: dict | None = None):
     """Decoupled / full E1 ratios per speed (ours, both methods, with standard errors) next to the thesis's.
 
     ``others`` (label -> :class:`Table21`, e.g. all pairs free, the vehicle configuration) adds their ODE-SDOF
-    ratios as markers with standard-error bars.  The right panel shows the per-period E1 of the reported pair
-    (uniform), decoupled and full.
+    ratios as markers with standard-error bars (at the speeds each has, a subset of ``table``'s).  The right
+    panel shows the per-period E1 of the reported pair (uniform), decoupled and full.
     """
     from rattle.thesis.decoupling import THESIS_TABLE_2_1
 
@@ -191,7 +191,8 @@ def plot_table_2_1(table: Table21, others: dict | None = None):
     for k, (label, tab) in enumerate((others or {}).items()):
         q = tab.ratios("uniform")
         hi_other.extend(q)
-        ax.errorbar(x + 2.5 * w + 0.12 * k, q, yerr=[r.ratio_se() for r in tab.rows], fmt="DsPX"[k % 4], ms=4,
+        at = np.array([speeds.index(r.speed) for r in tab.rows])  # a variant may have fewer speeds
+        ax.errorbar(at + 2.5 * w + 0.12 * k, q, yerr=[r.ratio_se() for r in tab.rows], fmt="DsPX"[k % 4], ms=4,
                     color=f"C{4 + k}", capsize=2, lw=0.8, label=f"ours: {label}")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(1.05, 1.15, color="C1", alpha=0.08, lw=0)
