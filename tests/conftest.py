@@ -71,7 +71,7 @@ RUNS = {
 
 class _Background:
     """The session's background runs (:data:`RUNS`: the CI build, the perturbed run, the exact-solver tests
-    without numba's JIT), side by side in background threads.
+    without numba's JIT, the second unit-test process), side by side in background threads.
 
     All start at the beginning of the session when it runs the whole suite (:func:`pytest_configure`),
     otherwise as soon as the tests are collected, while the unit tests run.  The tests that need them are

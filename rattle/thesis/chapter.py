@@ -152,24 +152,21 @@ class Chapter:
         if isinstance(fig, tuple):
             fig = fig[0]
         self.report.figure(fig, name)
-        if glue and not page_figures_wanted():
+        if glue:
             import matplotlib.pyplot as plt
 
-            if name in self.glued:
-                raise ValueError(f"glue key {name!r} used twice in {self.notebook}")
-            self.glued[name] = None
-            plt.close(fig)
-        elif glue:
-            # glued as PNG bytes, so the page gets the figure whatever matplotlib backend the kernel has
-            # (a figure object is only rendered where the inline backend registered its formatter)
-            import io
+            page = None  # RATTLE_PAGE_FIGURES=0: the name is reserved, nothing rendered
+            if page_figures_wanted():
+                # glued as PNG bytes, so the page gets the figure whatever matplotlib backend the kernel has
+                # (a figure object is only rendered where the inline backend registered its formatter)
+                import io
 
-            import matplotlib.pyplot as plt
-            from IPython.display import Image
+                from IPython.display import Image
 
-            buf = io.BytesIO()
-            fig.savefig(buf, format="png", dpi=self.PAGE_DPI, bbox_inches="tight")
-            self._glue(name, Image(data=buf.getvalue(), format="png"))
+                buf = io.BytesIO()
+                fig.savefig(buf, format="png", dpi=self.PAGE_DPI, bbox_inches="tight")
+                page = Image(data=buf.getvalue(), format="png")
+            self._glue(name, page)
             plt.close(fig)
 
     def glue(self, name: str, value: Any, fmt: str | None = None) -> str:
