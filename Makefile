@@ -27,9 +27,10 @@ book: $(STAMP)
 book-ci: $(STAMP)
 	env -u MPLBACKEND $(VPY) tools/book.py --mode ci --root _build/ci
 
-## test: lint + the whole test suite: the unit tests, a CI-setting book build and its regression, a second
-## regression run with RATTLE_PERTURB=1e-12, the headless-Chromium check, and the exact-solver tests with
-## numba's JIT off (NUMBA_DISABLE_JIT=1); the runs go side by side in the background (tests/conftest.py)
+## test: lint + the whole test suite: the unit tests, a CI-setting book build with RATTLE_PERTURB=1e-12
+## (seed 1000; the caller's RATTLE_PERTURB wins) and its regression, the headless-Chromium check, and the
+## exact-solver tests with numba's JIT off (NUMBA_DISABLE_JIT=1); the runs go side by side in the
+## background (tests/conftest.py)
 test: $(STAMP)
 	$(VPY) -m ruff check rattle tests tools benchmarks
 	env -u MPLBACKEND OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(VPY) -m pytest

@@ -50,6 +50,10 @@ MAX_SIZE = 1e-3
 _SUSPENDED: list[bool] = []
 
 
+#: Initial states :func:`perturb_state` has perturbed in this process.
+_PERTURBED = [0]
+
+
 @contextlib.contextmanager
 def suspended() -> Iterator[None]:
     """Switch the perturbation off inside the block.
@@ -124,7 +128,17 @@ def perturb_state(y0: ArrayLike, scale: ArrayLike) -> np.ndarray:
         return y
     s = np.broadcast_to(np.asarray(scale, dtype=float), y.shape)
     u = np.random.default_rng(_seed()).uniform(-1.0, 1.0, size=y.shape)
+    _PERTURBED[0] += 1
     return y + eps * np.maximum(np.abs(y), np.abs(s)) * u
+
+
+def record() -> dict[str, float | int]:
+    """The perturbation of this process: ``size`` (relative, 0.0 when off), ``seed``, and ``states``, the
+    number of initial states :func:`perturb_state` has perturbed so far (the regression harness checks
+    that a perturbed run really reached the simulations)."""
+    with contextlib.suppress(ParameterError):
+        return {"size": perturbation_size(), "seed": _seed(), "states": _PERTURBED[0]}
+    return {"size": float("nan"), "seed": 0, "states": _PERTURBED[0]}
 
 
 def mechanical_scale(y: ArrayLike, n_positions: int, position_floor: float = 1e-3,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -24,19 +23,24 @@ matplotlib.use("Agg")  # this process only; never exported to kernels (it would 
 CI_ROOT = REPO / "_build" / "ci"
 
 
-#: Seed of the suite's own perturbed regression run: not one of the baselines' seeds (1-7), so the run is
-#: an out-of-sample draw of the spread the statistical tolerances were derived from.
-SUITE_SEED = 1000
-PERTURBED_ROOT = REPO / "_build" / "ci-perturbed"
+#: The session's CI build runs perturbed (:mod:`rattle.perturb`): relative size 1e-12 and seed 1000, not one
+#: of the baselines' seeds (1-7), so its regression is an out-of-sample draw of the spread the statistical
+#: tolerances were derived from; this is what another CPU's round-off does to the chaotic runs.  A
+#: ``RATTLE_PERTURB``/``RATTLE_PERTURB_SEED`` set by the caller wins (``RATTLE_PERTURB=0``: a plain build).
+SUITE_PERTURB = "1e-12"
+SUITE_SEED = "1000"
+
+
+def suite_perturbation() -> tuple[str, str]:
+    """``(RATTLE_PERTURB, RATTLE_PERTURB_SEED)`` of the session's CI build (see :data:`SUITE_PERTURB`)."""
+    return (os.environ.get("RATTLE_PERTURB", "").strip() or SUITE_PERTURB,
+            os.environ.get("RATTLE_PERTURB_SEED", "").strip() or SUITE_SEED)
 
 
 def _book_command() -> list[str]:
-    return [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--root", str(CI_ROOT)]
-
-
-def _perturbed_command() -> list[str]:
-    return [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--results-only",
-            str(PERTURBED_ROOT / "results"), "--perturb", "1e-12", "--seed", str(SUITE_SEED)]
+    size, seed = suite_perturbation()
+    return [sys.executable, str(REPO / "tools" / "book.py"), "--mode", "ci", "--root", str(CI_ROOT),
+            "--perturb", size, "--seed", seed]
 
 
 def _nojit_command() -> list[str]:
@@ -57,21 +61,18 @@ def _part_b_command() -> list[str]:
             *(str(REPO / "tests" / f) for f in PART_B_FILES)]
 
 
-#: The session's background runs: command, extra environment, niceness.  All run side by side from the
-#: start of the session, beside the unit tests, so that no core idles while any of them has work.  The
-#: perturbed run is niced (its kernels inherit it): it fills the cores the CI build and the unit tests leave
-#: (measured on 2 cores: 411 s with it niced, 504 s without; the CI build niced too was slower still).
+#: The session's background runs: command and extra environment.  All run side by side from the start of
+#: the session, beside the unit tests, so that no core idles while any of them has work.
 RUNS = {
-    "book": (_book_command, {}, 0),
-    "perturbed": (_perturbed_command, {}, 10),
-    "nojit": (_nojit_command, {"NUMBA_DISABLE_JIT": "1"}, 0),
-    "unit_b": (_part_b_command, {}, 0),
+    "book": (_book_command, {}),
+    "nojit": (_nojit_command, {"NUMBA_DISABLE_JIT": "1"}),
+    "unit_b": (_part_b_command, {}),
 }
 
 
 class _Background:
-    """The session's background runs (:data:`RUNS`: the CI build, the perturbed run, the exact-solver tests
-    without numba's JIT, the second unit-test process), side by side in background threads.
+    """The session's background runs (:data:`RUNS`: the perturbed CI build, the exact-solver tests without
+    numba's JIT, the second unit-test process), side by side in background threads.
 
     All start at the beginning of the session when it runs the whole suite (:func:`pytest_configure`),
     otherwise as soon as the tests are collected, while the unit tests run.  The tests that need them are
@@ -99,12 +100,10 @@ class _Background:
 
     def _run(self, name: str) -> None:
         if not self.stopped:
-            command, extra, niceness = RUNS[name]
+            command, extra = RUNS[name]
             env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | extra
             cmd = command()
-            nice = shutil.which("nice") if niceness else None
-            argv = [nice, "-n", str(niceness), *cmd] if nice else cmd
-            proc = subprocess.Popen(argv, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                     text=True)
             self.procs[name] = proc
             err_lines: list[str] = []
@@ -180,13 +179,11 @@ def pytest_collection_modifyitems(session, config, items) -> None:
     def needs(item, fixture: str) -> bool:
         return fixture in getattr(item, "fixturenames", ())
 
-    pert = [i for i in items if needs(i, "perturbed_results")]
-    book = [i for i in items if needs(i, "book_build") and i not in pert]
+    book = [i for i in items if needs(i, "book_build")]
     nojit = [i for i in items if needs(i, "exact_tests_without_jit") or needs(i, "unit_tests_part_b")]
-    rest = [i for i in items if i not in book and i not in pert and i not in nojit]
-    items[:] = rest + book + nojit + pert  # the book tests first: the other runs may still be going
-    runs = [] if _REUSE else [name for name, sel in (("book", book), ("perturbed", pert)) if sel]
-    _BACKGROUND.start(runs + (["nojit"] if nojit else []))
+    rest = [i for i in items if i not in book and i not in nojit]
+    items[:] = rest + book + nojit  # the book tests first: the other runs may still be going
+    _BACKGROUND.start((["book"] if book and not _REUSE else []) + (["nojit"] if nojit else []))
 
 
 def pytest_sessionfinish(session, exitstatus) -> None:
@@ -195,30 +192,18 @@ def pytest_sessionfinish(session, exitstatus) -> None:
 
 @pytest.fixture(scope="session")
 def book_build() -> Path:
-    """Build the whole book once at the notebooks' CI setting; return the build directory.
+    """Build the whole book once at the notebooks' CI setting, perturbed; return the build directory.
 
-    The build executes every notebook of ``_toc.yml`` with papermill (``mode="ci"``), writes
-    their numbers/figures/ledger rows to ``_build/ci/_build/results`` and runs Sphinx with
-    ``-W -n --keep-going`` (started in the background at collection, see :class:`_Background`).
+    The build executes every notebook of ``_toc.yml`` with papermill (``mode="ci"``) and with
+    ``RATTLE_PERTURB=1e-12``, seed 1000 (:data:`SUITE_PERTURB`), writes their numbers/figures/ledger rows
+    to ``_build/ci/_build/results`` and runs Sphinx with ``-W -n --keep-going`` (started in the
+    background at the start of the session, see :class:`_Background`).
     Set ``RATTLE_REUSE_BOOK=1`` to reuse an existing CI build while iterating on tests.
     """
     build_dir = CI_ROOT / "_build"
     if not (_REUSE and (build_dir / "html" / "index.html").exists()):
         _BACKGROUND.wait("book")
     return build_dir
-
-
-@pytest.fixture(scope="session")
-def perturbed_results() -> Path:
-    """The notebooks executed at the CI setting with ``RATTLE_PERTURB=1e-12`` (seed 1000); their results.
-
-    This is what another CPU's round-off does to chaotic runs, made visible on this machine: the
-    regression must pass on it too.  ``RATTLE_REUSE_BOOK=1`` reuses an existing run.
-    """
-    out = PERTURBED_ROOT / "results"
-    if not (_REUSE and out.exists()):
-        _BACKGROUND.wait("perturbed")
-    return out
 
 
 @pytest.fixture(scope="session")

@@ -1,13 +1,16 @@
 """Papermill regression: every notebook's key numbers and figures against the baselines in tests/baselines.
 
 The book build of the session (``book_build`` fixture) executed each notebook of ``_toc.yml`` with
-papermill at its CI setting.  Tolerances are stated per quantity and per figure in
-``tests/baselines/tolerances.toml``; a quantity or figure with no stated tolerance fails.  Regenerate
-the baselines with ``make baselines`` (prints every number that moved).
+papermill at its CI setting and with ``RATTLE_PERTURB=1e-12`` (seed 1000, not one of the baselines'
+seeds): the regression passes on a draw of the round-off another CPU would bring, not only on this
+machine's own bits (the baselines are this machine's plain run).  Tolerances are stated per quantity
+and per figure in ``tests/baselines/tolerances.toml``; a quantity or figure with no stated tolerance
+fails.  Regenerate the baselines with ``make baselines`` (prints every number that moved).
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -32,18 +35,37 @@ def test_figures_match_baseline(book_results, notebook):
     assert problems == [], "\n".join(problems)
 
 
+def _moved_by_perturbation(notebook: str) -> bool:
+    """True when the baselines' perturbed runs moved some quantity of ``notebook`` (its ``spread.json``)."""
+    from tools.regression import BASELINES, SPREAD_FILE
+
+    spread = json.loads((BASELINES / notebook / SPREAD_FILE).read_text())["numbers"]
+    return any(s.get("max") != s.get("min") or len(set(map(str, s.get("values", [])))) > 1 for s in spread.values())
+
+
 @pytest.mark.book
-@pytest.mark.parametrize("notebook", NOTEBOOKS)
-def test_perturbed_run_matches_baseline(perturbed_results, notebook):
-    """RATTLE_PERTURB=1e-12 (seed 1000, not a baseline seed): numbers and figures still within tolerance."""
-    tol = load_tolerances()
-    problems = compare_numbers(notebook, perturbed_results, tol) + compare_figures(notebook, perturbed_results, tol)
-    assert problems == [], "\n".join(problems)
+def test_the_session_build_is_perturbed(book_build, book_results):
+    """The requested perturbation reached the simulations of every notebook it can move.
+
+    Each notebook records its run's ``RATTLE_PERTURB`` size, seed and the number of initial states
+    perturbed (``perturbation.json``).  Every notebook whose quantities the baselines' perturbed runs moved
+    must have perturbed at least one state: otherwise the regression above would test this machine's
+    round-off only.
+    """
+    kernel_env = json.loads((book_build / "build.json").read_text())["kernel_env"]
+    size, seed = float(kernel_env.get("RATTLE_PERTURB", "0")), int(kernel_env.get("RATTLE_PERTURB_SEED", "0"))
+    if size == 0.0:
+        pytest.skip("the session's build is plain on request (RATTLE_PERTURB=0)")
+    sensitive = [nb for nb in NOTEBOOKS if _moved_by_perturbation(nb)]
+    assert len(sensitive) >= 4, sensitive
+    for nb in NOTEBOOKS:
+        record = json.loads((book_results / nb / "perturbation.json").read_text())
+        assert (record["size"], record["seed"]) == (size, seed), (nb, record)
+        if nb in sensitive:
+            assert record["states"] > 0, f"{nb}: no initial state perturbed ({record})"
 
 
 def _write(directory, nb, quantities, spread=None):
-    import json
-
     (directory / nb).mkdir(parents=True, exist_ok=True)
     (directory / nb / "numbers.json").write_text(json.dumps(quantities))
     if spread is not None:

@@ -2,7 +2,7 @@
 
 Usage
 -----
-    python tools/book.py [--mode full|ci] [--root DIR] [--jobs N]
+    python tools/book.py [--mode full|ci] [--root DIR] [--jobs N] [--perturb EPS --seed S]
     python tools/book.py --mode ci --results-only DIR [--perturb EPS --seed S]   # notebooks only
 
 Steps
@@ -24,7 +24,9 @@ Steps
 
 The HTML lands in ``<root>/_build/html`` (``index.html`` redirects to the
 introduction).  ``--mode full`` (default) runs the thesis-length settings;
-``--mode ci`` runs each notebook's cheap setting (the test suite uses it).
+``--mode ci`` runs each notebook's cheap setting (the test suite uses it).  ``--perturb EPS --seed S``
+sets ``RATTLE_PERTURB`` and ``RATTLE_PERTURB_SEED`` for the kernels (:mod:`rattle.perturb`); the build
+records them in ``<root>/_build/build.json``.
 """
 
 from __future__ import annotations
@@ -245,8 +247,16 @@ def inject_results(stage: Path, results: Path, notebooks: list[str]) -> None:
     intro.write_text(text.replace(SUMMARY_MARKER, ledger.render_summary(results, HEADLINE_ITEMS)))
 
 
-def build(mode: str = "full", root: Path = REPO, jobs: int = 1) -> Path:
-    """Run every step; return the path of ``index.html``. Raises on any failure."""
+def perturbation_env(size: float | None, seed: int) -> dict[str, str]:
+    """The kernels' ``RATTLE_PERTURB``/``RATTLE_PERTURB_SEED`` for a relative size (``None``: none set)."""
+    return {} if size is None else {"RATTLE_PERTURB": repr(size), "RATTLE_PERTURB_SEED": str(seed)}
+
+
+def build(mode: str = "full", root: Path = REPO, jobs: int = 1, extra_env: dict[str, str] | None = None) -> Path:
+    """Run every step; return the path of ``index.html``. Raises on any failure.
+
+    ``extra_env`` goes to the notebooks' kernels (e.g. :func:`perturbation_env`) and into ``build.json``.
+    """
     from tools.vendor_assets import vendor_assets
 
     build_dir = root / "_build"
@@ -258,7 +268,7 @@ def build(mode: str = "full", root: Path = REPO, jobs: int = 1) -> Path:
     t0 = time.perf_counter()
     vendor_assets(REPO / "book" / "_static" / "vendor")
     stage_sources(stage)
-    timings = execute_notebooks(toc_notebooks(), mode, results, stage, jobs=jobs)
+    timings = execute_notebooks(toc_notebooks(), mode, results, stage, jobs=jobs, extra_env=extra_env)
     inject_results(stage, results, toc_notebooks())
     (stage / "book" / "ledger.md").write_text(ledger.render_page(results))
     (stage / "book" / "api.md").write_text(api_page.render())
@@ -277,7 +287,8 @@ def build(mode: str = "full", root: Path = REPO, jobs: int = 1) -> Path:
     if n_warn:
         raise SystemExit(f"[book] {n_warn} warning(s) in the Sphinx log {log}")
     (build_dir / "build.json").write_text(
-        json.dumps({"mode": mode, "seconds": time.perf_counter() - t0, "notebooks": timings, "warnings": n_warn})
+        json.dumps({"mode": mode, "seconds": time.perf_counter() - t0, "notebooks": timings, "warnings": n_warn,
+                    "kernel_env": dict(extra_env or {})})
     )
     index = html / "index.html"
     print(f"[book] built in {time.perf_counter() - t0:.1f} s, 0 warnings; open {index}")
@@ -297,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--results-only", type=Path, metavar="DIR",
                         help="execute the notebooks into DIR/<notebook>/ only (no Sphinx, no stage)")
     parser.add_argument("--perturb", type=float, default=None, metavar="EPS",
-                        help="with --results-only: set RATTLE_PERTURB=EPS for the kernels (rattle.perturb)")
+                        help="set RATTLE_PERTURB=EPS for the kernels (rattle.perturb)")
     parser.add_argument("--seed", type=int, default=1, help="with --perturb: RATTLE_PERTURB_SEED")
     parser.add_argument("--execute-one", metavar="NAME", help=argparse.SUPPRESS)
     parser.add_argument("--results", type=Path, help=argparse.SUPPRESS)
@@ -307,14 +318,13 @@ def main(argv: list[str] | None = None) -> int:
         execute_notebook(args.execute_one, args.mode, args.results, args.stage)
         return 0
     if args.results_only is not None:
-        extra = {"RATTLE_PAGE_FIGURES": "0"}  # no pages: the regression PNGs only (rattle.thesis.chapter)
-        if args.perturb is not None:
-            extra.update(RATTLE_PERTURB=repr(args.perturb), RATTLE_PERTURB_SEED=str(args.seed))
+        # no pages: the regression PNGs only (rattle.thesis.chapter)
+        extra = {"RATTLE_PAGE_FIGURES": "0"} | perturbation_env(args.perturb, args.seed)
         out = args.results_only.resolve()
         execute_notebooks(toc_notebooks(), args.mode, out, None, jobs=args.jobs, extra_env=extra)
         print(f"[book] results in {out}")
         return 0
-    build(args.mode, args.root.resolve(), jobs=args.jobs)
+    build(args.mode, args.root.resolve(), jobs=args.jobs, extra_env=perturbation_env(args.perturb, args.seed))
     return 0
 
 

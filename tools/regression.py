@@ -109,7 +109,7 @@ def tolerance_for(key: str, table: dict) -> dict | float | None:
 
 
 #: JSON files of a results directory that are not regression quantities.
-NOT_COMPARED = ("ledger.json", "timings.json", "timing.json", SPREAD_FILE)
+NOT_COMPARED = ("ledger.json", "timings.json", "timing.json", "perturbation.json", SPREAD_FILE)
 
 
 def regression_files(directory: Path) -> list[Path]:

@@ -10,7 +10,9 @@ end.  Files written to ``output_dir``:
 * ``<table>.json`` -- named tables (e.g. ``table2_1.json``), regression-compared like the numbers
   under the key prefix ``<table>.``;
 * ``timings.json`` -- wall-clock times (machine-dependent, reported but never regression-compared);
-* ``ledger.json`` -- the ledger rows (rendered on the ledger page).
+* ``ledger.json`` -- the ledger rows (rendered on the ledger page);
+* ``perturbation.json`` -- the run's ``RATTLE_PERTURB`` size and seed and how many initial states it
+  perturbed (:func:`rattle.perturb.record`; never regression-compared).
 """
 
 
@@ -24,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from rattle import perturb
 from rattle.thesis.ledger import LedgerRow, rows_to_json
 
 
@@ -137,11 +140,13 @@ class Report:
         return row
 
     def write(self) -> Path:
-        """Write ``numbers.json`` and ``ledger.json``; return the output directory."""
+        """Write ``numbers.json``, the tables, ``timings.json``, ``ledger.json`` and ``perturbation.json``;
+        return the output directory."""
         (self.output_dir / "numbers.json").write_text(json.dumps(self.numbers, indent=1, sort_keys=True))
         (self.output_dir / "ledger.json").write_text(rows_to_json(self.rows))
         for name, data in self.tables.items():
             (self.output_dir / f"{name}.json").write_text(json.dumps(data, indent=1, sort_keys=True))
         (self.output_dir / "timings.json").write_text(json.dumps(self.timings, indent=1, sort_keys=True))
+        (self.output_dir / "perturbation.json").write_text(json.dumps(perturb.record(), indent=1))
         return self.output_dir
 
