@@ -266,7 +266,13 @@ def sampled_stage(tr):
     return decoupled_baseline(build_baseline(tr, 1), (0.0, 0.3), "sampled")
 
 
-def test_pipeline_exact_and_lsoda_agree_over_the_first_impacts(sampled_stage):
+@pytest.fixture(scope="module")
+def first_impacts_stage(tr):
+    """Stage 1, sampled, over 0.1 s: the first four impacts of pairs 2 and 3 fall before 0.06 s."""
+    return decoupled_baseline(build_baseline(tr, 1), (0.0, 0.1), "sampled")
+
+
+def test_pipeline_exact_and_lsoda_agree_over_the_first_impacts(first_impacts_stage):
     """One sampled drive, two SDOF methods: the first impacts (an insensitive horizon) coincide.
 
     With the same piecewise-linear samples both solve the same SDOF, so the gap is LSODA's error: at its
@@ -274,12 +280,12 @@ def test_pipeline_exact_and_lsoda_agree_over_the_first_impacts(sampled_stage):
     the first four impacts (measured 2e-6 s, 6e-5), and a hundred times smaller at rtol 1e-10.  The
     ODE default, a cubic spline of the same samples, differs from them by ~1e-6 relative only.
     """
-    exact = solve_decoupled(sampled_stage, pairs=(2, 3), method="exact")
+    exact = solve_decoupled(first_impacts_stage, pairs=(2, 3), method="exact")
     assert all(isinstance(p.drive, PiecewiseLinearDrive) and p.solution.solver == "exact" for p in exact.pairs)
-    runs = [(solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA", interpolation="linear"), 1e-5, 2e-4),
-            (solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA", interpolation="linear", rtol=1e-10),
+    runs = [(solve_decoupled(first_impacts_stage, pairs=(2, 3), method="LSODA", interpolation="linear"), 1e-5, 2e-4),
+            (solve_decoupled(first_impacts_stage, pairs=(2, 3), method="LSODA", interpolation="linear", rtol=1e-10),
              1e-7, 2e-6),
-            (solve_decoupled(sampled_stage, pairs=(2, 3), method="LSODA"), 1e-5, 2e-4)]
+            (solve_decoupled(first_impacts_stage, pairs=(2, 3), method="LSODA"), 1e-5, 2e-4)]
     assert isinstance(runs[-1][0][2].drive, SampledDrive)
     for ode, tol_t, tol_v in runs:
         assert ode.pair_ids == exact.pair_ids == (2, 3)

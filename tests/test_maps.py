@@ -117,15 +117,20 @@ def test_executor_and_batching_do_not_change_the_rows(tr_b):
     assert a.rows == b.rows
 
 
-def test_two_worker_dask_cluster_gives_the_same_csv(tr_b, tmp_path):
-    """The command line in this process and on a local 2-worker dask.distributed cluster: identical CSV."""
+def test_two_worker_dask_cluster_gives_the_same_csv(tr_b, tmp_path, capsys):
+    """The command line in this process and on a local 2-worker dask.distributed cluster: identical CSV.
+
+    The dask run goes through ``python -m rattle`` in a child process (workers spawned from a clean
+    interpreter); the reference runs :func:`rattle.cli.main` in this process (the real entry point is
+    tested as a subprocess in :func:`test_command_line_writes_csv_json_and_figures`).
+    """
+    from rattle import cli
+
     args = [str(GEARBOX_B), "--speeds", "1,4", "--engine-speed", "150:900:3", "--torque-amplitude", "20,60",
             "--drag", "0,0.05", "--quiet", "--batch-size", "7"]
-    cmd = [sys.executable, "-m", "rattle", "map"]
-    env_cwd = {"cwd": REPO, "capture_output": True, "text": True, "timeout": 600}
-    p1 = subprocess.run([*cmd, *args, "--out", str(tmp_path / "local")], **env_cwd)
-    assert p1.returncode == 0, p1.stderr[-3000:]
-    p2 = subprocess.run([*cmd, *args, "--out", str(tmp_path / "dask"), "--workers", "2"], **env_cwd)
+    assert cli.main(["map", *args, "--out", str(tmp_path / "local")]) == 0, capsys.readouterr().err[-3000:]
+    p2 = subprocess.run([sys.executable, "-m", "rattle", "map", *args, "--out", str(tmp_path / "dask"),
+                         "--workers", "2"], cwd=REPO, capture_output=True, text=True, timeout=600)
     assert p2.returncode == 0, p2.stderr[-3000:]
     assert (tmp_path / "local" / "map.csv").read_text() == (tmp_path / "dask" / "map.csv").read_text()
 
@@ -151,13 +156,17 @@ def test_command_line_writes_csv_json_and_figures(tmp_path):
         assert (out / f"map_speed{s}.png").stat().st_size > 10_000
 
 
-def test_command_line_reports_bad_input_and_exits_1(tmp_path):
+def test_command_line_reports_bad_input_and_exits_1(tmp_path, capsys):
     proc = subprocess.run([sys.executable, "-m", "rattle", "map", str(GEARBOX_B), "--engine-speed", "800:4000",
                            "--torque-amplitude", "40", "--drag", "0", "--out", str(tmp_path)],
                           cwd=REPO, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1 and "engine_speed_rpm" in proc.stderr and "start:stop:count" in proc.stderr
-    help_text = subprocess.run([sys.executable, "-m", "rattle", "map", "--help"], cwd=REPO, capture_output=True,
-                               text=True, timeout=60).stdout
+    from rattle import cli
+
+    with pytest.raises(SystemExit) as done:  # argparse's --help: the same parser, in this process
+        cli.main(["map", "--help"])
+    assert done.value.code == 0
+    help_text = capsys.readouterr().out
     for option in ("--speeds", "--engine-speed", "--torque-amplitude", "--drag", "--backlash-scale",
                    "--damping-ratio", "--out", "--workers", "--scheduler"):
         assert option in help_text
