@@ -10,8 +10,8 @@ Steps
 1. Vendor MathJax / require.js / the ipywidgets embed manager (npm packages,
    git-ignored) so pages render without network.
 2. Execute each notebook listed in ``_toc.yml`` with papermill, with the
-   parameters ``mode`` and ``output_dir``, each in its own child process
-   (``--jobs`` side by side); each notebook writes its key numbers
+   parameters ``mode`` and ``output_dir``, each in a fresh kernel, on ``--jobs``
+   worker processes side by side; each notebook writes its key numbers
    (``numbers.json``), its ledger rows (``ledger.json``) and its figures (PNG)
    to ``<root>/_build/results/<notebook>/``.  Any cell error aborts the build.
 3. Stage the book sources in ``<root>/_build/stage`` with the executed
@@ -32,6 +32,8 @@ records them in ``<root>/_build/build.json``.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import shutil
@@ -39,6 +41,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import traceback
 from pathlib import Path
 
 import nbformat
@@ -169,43 +172,57 @@ def execution_order(names: list[str]) -> list[str]:
     return sorted(names, key=lambda n: rank.get(n, len(rank)))
 
 
+def _worker_init(env: dict[str, str]) -> None:
+    """Give a worker process (and so the kernels it starts) the build's kernel environment."""
+    os.environ.clear()
+    os.environ.update(env)
+
+
+def _execute_task(name: str, mode: str, results: Path, stage: Path | None) -> tuple[str, float | None, str]:
+    """One notebook in a worker process: ``(name, seconds, "")``, or ``(name, None, report)`` on failure."""
+    output = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+            return name, execute_notebook(name, mode, results, stage), ""
+    except BaseException:  # any failure is reported with its output; the worker takes the next notebook
+        return name, None, output.getvalue()[-3000:] + traceback.format_exc()[-6000:]
+
+
 def execute_notebooks(names: list[str], mode: str, results: Path, stage: Path | None, jobs: int = 1,
                       extra_env: dict[str, str] | None = None, quiet: bool = False) -> dict[str, float]:
-    """Execute notebooks, each in its own child process (``jobs`` at a time); return wall times [s].
+    """Execute notebooks on ``jobs`` worker processes, longest first; return wall times [s].
 
-    A child process per notebook gives each kernel its own environment (``extra_env``) without touching
-    this process's, and lets independent notebooks run side by side.  Any failure raises
-    ``SystemExit`` with the child's output.
+    The workers (``spawn``ed, so with nothing of this process's state) carry the kernels' environment
+    (``extra_env``, see :func:`kernel_env`) without touching this process's, and each executes
+    notebooks one after the other, each in a fresh kernel, while the others run side by side.  A worker
+    per build slot, not per notebook: a worker's start-up (papermill, nbformat) costs ~3 CPU-s.  Any
+    failure raises ``SystemExit`` with that notebook's output, after the others have finished.
     """
-    env = kernel_env(extra_env)
-    pending = execution_order(list(names))
-    running: dict[str, tuple[subprocess.Popen, Path, float]] = {}
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    order = execution_order(list(names))
+    n_workers = max(1, min(jobs, len(order)))
+    if not quiet:
+        print(f"[book] executing {len(order)} notebooks (mode={mode}) on {n_workers} worker processes ...",
+              flush=True)
     timings: dict[str, float] = {}
     failures = []
-    while pending or running:
-        while pending and len(running) < max(1, jobs):
-            name = pending.pop(0)
-            log = Path(tempfile.mkstemp(prefix="rattle-nb-", suffix=".log")[1])
-            cmd = [sys.executable, str(Path(__file__).resolve()), "--execute-one", name, "--mode", mode,
-                   "--results", str(results)] + (["--stage", str(stage)] if stage is not None else [])
-            if not quiet:
-                print(f"[book] executing {name}.ipynb (mode={mode}) ...", flush=True)
-            with log.open("w") as fh:
-                proc = subprocess.Popen(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT)
-            running[name] = (proc, log, time.perf_counter())
-        time.sleep(0.2)
-        for name, (proc, log, t0) in list(running.items()):
-            if proc.poll() is None:
+    with ProcessPoolExecutor(max_workers=n_workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                             initargs=(kernel_env(extra_env),)) as pool:
+        futures = {pool.submit(_execute_task, name, mode, results, stage): name for name in order}
+        for future in as_completed(futures):
+            try:
+                name, seconds, report = future.result()
+            except BrokenProcessPool as exc:
+                name, seconds, report = futures[future], None, f"the worker process died: {exc}"
+            if seconds is None:
+                failures.append(f"[book] {name}.ipynb failed:\n{report}")
                 continue
-            del running[name]
-            text = log.read_text()
-            log.unlink()
-            if proc.returncode != 0:
-                failures.append(f"[book] {name}.ipynb failed (rc={proc.returncode}):\n{text[-6000:]}")
-                continue
-            timings[name] = time.perf_counter() - t0
+            timings[name] = seconds
             if not quiet:
-                print(f"[book]   {name} done in {timings[name]:.1f} s", flush=True)
+                print(f"[book]   {name} done in {seconds:.1f} s", flush=True)
     if failures:
         raise SystemExit("\n".join(failures))
     return {n: timings[n] for n in names}
@@ -310,13 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--perturb", type=float, default=None, metavar="EPS",
                         help="set RATTLE_PERTURB=EPS for the kernels (rattle.perturb)")
     parser.add_argument("--seed", type=int, default=1, help="with --perturb: RATTLE_PERTURB_SEED")
-    parser.add_argument("--execute-one", metavar="NAME", help=argparse.SUPPRESS)
-    parser.add_argument("--results", type=Path, help=argparse.SUPPRESS)
-    parser.add_argument("--stage", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.execute_one:  # child process of execute_notebooks
-        execute_notebook(args.execute_one, args.mode, args.results, args.stage)
-        return 0
     if args.results_only is not None:
         # no pages: the regression PNGs only (rattle.thesis.chapter)
         extra = {"RATTLE_PAGE_FIGURES": "0"} | perturbation_env(args.perturb, args.seed)
