@@ -49,11 +49,12 @@ def _nojit_command() -> list[str]:
 
 #: Unit-test files that a whole-suite session runs in a second pytest process (``unit_b`` in :data:`RUNS`),
 #: side by side with this one: the unit tests are otherwise one serial chain, the longest in the session on
-#: two cores.  The heaviest files (dask and command-line subprocesses, the dashboard, the 5-speed pipelines);
-#: none needs a book run.  ``tests/test_suite_parts.py`` reports the second process's outcome.
+#: two cores.  The heaviest files (dask and command-line subprocesses, the dashboard, the 5-speed pipelines,
+#: the notebook runner's own test); none needs a book run.  ``tests/test_suite_parts.py`` reports the second
+#: process's outcome.
 PART_B_FILES = ("test_maps.py", "test_decoupling.py", "test_app.py", "test_baseline.py", "test_properties.py",
                 "test_table_runs.py", "test_full.py", "test_fet_symbolic.py", "test_batch.py",
-                "test_periodic_studies.py")
+                "test_periodic_studies.py", "test_book_tool.py")
 
 
 def _part_b_command() -> list[str]:
