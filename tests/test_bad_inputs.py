@@ -235,11 +235,12 @@ def cases() -> list[Case]:
     add(S("max_switches"), "exact: switch limit reached", lambda: r.solve_pair_exact(pair(), drive(), (0.0, 10.0),
                                                                                      max_switches=20))
     # a start on the contact boundary at rest under zero forcing at t0 (sin drive, no drag): round-off keeps
-    # the state on the boundary; without the grazing limit the loop crawled on until memory ran out
-    add(S("progress"), "exact: start on the boundary at rest, zero forcing at t0", lambda: r.solve_pair_exact(
-        pair(), drive(), (0.0, 0.2), (1.25e-4, 0.0)))
-    add(S("progress"), "exact: start on the coast boundary at rest, zero forcing at t0", lambda: r.solve_pair_exact(
-        pair(), drive(), (0.0, 0.2), (-1.25e-4, 0.0)))
+    # the state on the boundary; without the grazing limit the loop crawled on until memory ran out.  The
+    # start is exact only unperturbed (RATTLE_PERTURB would move it off the boundary): the perturbation is off
+    add(S("progress"), "exact: start on the boundary at rest, zero forcing at t0", lambda: _unperturbed(
+        lambda: r.solve_pair_exact(pair(), drive(), (0.0, 0.2), (1.25e-4, 0.0))))
+    add(S("progress"), "exact: start on the coast boundary at rest, zero forcing at t0", lambda: _unperturbed(
+        lambda: r.solve_pair_exact(pair(), drive(), (0.0, 0.2), (-1.25e-4, 0.0))))
     add(A, "exact: start just inside the boundary at rest", lambda: r.solve_pair_exact(
         pair(), drive(), (0.0, 0.2), (1.25e-4 * (1 - 1e-12), 0.0)).y)
     add(P("pair"), "exact: pair None", lambda: r.solve_pair_exact(None, drive(), (0.0, 0.1)))
@@ -391,6 +392,14 @@ def cases() -> list[Case]:
     add(P("RATTLE_PERTURB"), "RATTLE_PERTURB=1 (not a probe of round-off)", lambda: _with_env(
         "RATTLE_PERTURB", "1", lambda: r.solve_pair_exact(pair(), drive(), (0.0, 0.01))))
     return out
+
+
+def _unperturbed(fn: Callable[[], Any]) -> Any:
+    """``fn()`` with the optional initial-state perturbation (``RATTLE_PERTURB``) switched off."""
+    from rattle.perturb import suspended
+
+    with suspended():
+        return fn()
 
 
 def _with_env(key: str, value: str, fn: Callable[[], Any]) -> Any:

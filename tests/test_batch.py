@@ -38,6 +38,7 @@ from rattle.analysis.maps import explore_batch
 from rattle.components.drives import HarmonicDrive
 from rattle.errors import ParameterError, RattleError, SolverError
 from rattle.models.pair import RattlePair, RattleProblem, thesis_drive, thesis_pair
+from rattle.perturb import suspended
 from rattle.solvers.batch import BatchStats, _fast_row, harmonic_rows, solve_exact_batch, window_statistics_batch
 from rattle.solvers.exact import solve_exact
 
@@ -78,12 +79,14 @@ def test_solve_exact_batch_equals_solve_exact_case_by_case():
         probs.append(RattleProblem(pair, HarmonicDrive([rng.uniform(0.0, 300.0)], [rng.uniform(20.0, 300.0)]),
                                    (0.0, 0.06)))
     t_evals = [None] * 20 + [np.linspace(0.0, p.t_span[1], 777) for p in probs[20:]]
-    sols, stats = solve_exact_batch(probs, t_evals, with_stats=True)
+    with suspended():  # the start on the boundary is one only unperturbed (RATTLE_PERTURB would move it off)
+        sols, stats = solve_exact_batch(probs, t_evals, with_stats=True)
+        refs = [solve_exact(p, t_eval=te) for p, te in zip(probs, t_evals, strict=True)]
     assert isinstance(stats, BatchStats) and stats.n_cases == len(probs) and stats.n_failed == 0
     assert stats.n_kernel >= 20 and stats.n_fallback >= 2  # both paths exercised
     assert stats.n_marched >= 6  # the compiled general march too
-    for p, te, s in zip(probs, t_evals, sols, strict=True):
-        assert _same(s, solve_exact(p, t_eval=te))
+    for s, ref in zip(sols, refs, strict=True):
+        assert _same(s, ref)
 
 
 def test_a_failing_case_is_returned_as_its_error_and_the_others_survive():
