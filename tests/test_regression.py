@@ -37,10 +37,10 @@ def test_figures_match_baseline(book_results, notebook):
 
 def _moved_by_perturbation(notebook: str) -> bool:
     """True when the baselines' perturbed runs moved some quantity of ``notebook`` (its ``spread.json``)."""
-    from tools.regression import BASELINES, SPREAD_FILE
+    from tools.regression import BASELINES, SPREAD_FILE, moved
 
     spread = json.loads((BASELINES / notebook / SPREAD_FILE).read_text())["numbers"]
-    return any(s.get("max") != s.get("min") or len(set(map(str, s.get("values", [])))) > 1 for s in spread.values())
+    return any(moved(s) for s in spread.values())
 
 
 @pytest.mark.book
@@ -124,3 +124,13 @@ def test_measured_spread_contradicting_a_class_is_reported():
     assert any("deterministic x moved" in p for p in problems) and any("categorical mode" in p for p in problems)
     fig_tol = {"nb": {"numbers": {}, "figures": {"f": {"class": "pixel", "rms": 2.0}}}}
     assert check_classes("nb", {}, {"f": 1.5}, fig_tol) and not check_classes("nb", {}, {"f": 0.1}, fig_tol)
+
+
+def test_moved_tells_a_quantity_the_perturbed_runs_changed():
+    from tools.regression import measure_spread, moved
+
+    runs = [{"x": 1.0, "v": [1.0, 2.0], "w": [1.0, 2.0], "mode": "a", "m": "a", "s": [1.0]},
+            {"x": 1.0, "v": [1.0, 2.0], "w": [1.0, 2.5], "mode": "a", "m": "b", "s": [1.0, 2.0]}]
+    spread = measure_spread(runs)
+    assert {k: moved(v) for k, v in spread.items()} == {"x": False, "v": False, "w": True, "mode": False,
+                                                         "m": True, "s": True}

@@ -184,7 +184,7 @@ def _execute_task(name: str, mode: str, results: Path, stage: Path | None) -> tu
     try:
         with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
             return name, execute_notebook(name, mode, results, stage), ""
-    except BaseException:  # any failure is reported with its output; the worker takes the next notebook
+    except Exception:  # any failure is reported with its output; the worker takes the next notebook
         return name, None, output.getvalue()[-3000:] + traceback.format_exc()[-6000:]
 
 

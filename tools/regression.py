@@ -178,6 +178,16 @@ def measure_spread(runs: list[dict[str, object]]) -> dict[str, dict]:
     return out
 
 
+def moved(spread: dict) -> bool:
+    """True when the runs behind one :func:`measure_spread` entry differ: a number moved, a label flipped,
+    or the quantity changed its shape."""
+    if spread.get("unstable"):
+        return True
+    if "values" in spread:
+        return len(spread["values"]) > 1
+    return any(lo != hi for lo, hi in zip(_elements(spread["min"]), _elements(spread["max"]), strict=True))
+
+
 def figure_spread(base: Path, perturbed: list[Path]) -> dict[str, float]:
     """Largest image RMS of each perturbed run's figures against the unperturbed run's."""
     from matplotlib.testing.compare import compare_images
@@ -397,7 +407,7 @@ def propose(results: Path, perturbed: list[Path], notebooks: list[str], toleranc
             elif "values" in sp:
                 lines.append(f'"{key}" = {{ class = "categorical" }}' if len(sp["values"]) == 1
                              else f"# {key}: a label that flips under perturbation: {sp['values']}")
-            elif all(lo == hi for lo, hi in zip(_elements(sp["min"]), _elements(sp["max"]), strict=True)):
+            elif not moved(sp):
                 lines.append(f'"{key}" = {{ class = "deterministic", rtol = 1e-9, atol = 1e-12 }}')
             else:
                 lines.append(f'"{key}" = {{ class = "statistical", rtol = 1e-6, atol = 1e-12 }}')
